@@ -1,0 +1,27 @@
+"""swash: dynamics of the variable-stroke swash plate mechanism.
+
+The API is imported lazily so that ``import swash.model`` stays numpy-only.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+_API = {
+    "load_spec": "swash.spec",
+    "Spec": "swash.spec",
+    "SpecError": "swash.spec",
+    "Design": "swash.model",
+    "dal": "swash.api",
+    "convert": "swash.api",
+}
+
+__all__ = sorted(_API)
+
+
+def __getattr__(name: str):
+    if name in _API:
+        import importlib
+
+        return getattr(importlib.import_module(_API[name]), name)
+    raise AttributeError(f"module 'swash' has no attribute {name!r}")

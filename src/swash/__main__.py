@@ -1,0 +1,5 @@
+"""`python -m swash`: the same as the `swash` command."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,43 @@
+"""The pure model core: equations, DAL, equilibria and equivalent designs (numpy only)."""
+
+from .conversion import Conversion, DalRange, arm_lengths, convert, dal_range
+from .dal import DimensionlessForm, dal_value, dimensionless_form, trivial_stability
+from .design import Design
+from .equations import (
+    acceleration,
+    centrifugal_B,
+    centrifugal_H,
+    follower_inertia,
+    inertia_A,
+    inertia_B,
+    inertia_J3,
+    inertia_M2,
+    static_moment,
+)
+from .equilibrium import PARAMETERS, EquilibriumProblem, coefficients, parameter_value
+
+__all__ = [
+    "PARAMETERS",
+    "Conversion",
+    "DalRange",
+    "Design",
+    "DimensionlessForm",
+    "EquilibriumProblem",
+    "acceleration",
+    "arm_lengths",
+    "centrifugal_B",
+    "centrifugal_H",
+    "coefficients",
+    "convert",
+    "dal_range",
+    "dal_value",
+    "dimensionless_form",
+    "follower_inertia",
+    "inertia_A",
+    "inertia_B",
+    "inertia_J3",
+    "inertia_M2",
+    "parameter_value",
+    "static_moment",
+    "trivial_stability",
+]

@@ -1,0 +1,72 @@
+"""Inertia terms and the reduced equation of motion (paper eqs. 9-11, MODEL.md).
+
+Every function takes a :class:`Design` in SI units and works elementwise on numpy
+arrays of θ (rad), θ' (rad/s) and ω (rad/s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .design import Design
+
+
+def inertia_A(d: Design) -> float:
+    """A = ρ + m_G l² (eq. 9)."""
+    return d.rho + d.mG * d.l**2
+
+
+def inertia_B(d: Design) -> float:
+    """B = m_G r l (eq. 9)."""
+    return d.mG * d.r * d.l
+
+
+def inertia_J3(d: Design) -> float:
+    """J3 = 2ρ: the polar inertia of a thin plate, J = ρ diag(1, 1, 2) (eq. 3)."""
+    return 2.0 * d.rho
+
+
+def centrifugal_B(d: Design) -> float:
+    """B + δ J3: the term that the constraint type adds to (eq. 11)."""
+    return inertia_B(d) + d.delta * inertia_J3(d)
+
+
+def follower_inertia_0(d: Design) -> float:
+    """n m_P r² / 2: MP(θ) at θ = 0."""
+    return d.n * d.mP * d.r**2 / 2.0 if d.has_followers else 0.0
+
+
+def follower_inertia(theta, d: Design):
+    """MP(θ) = n m_P r² / 2 · sec⁴θ (eq. 9)."""
+    return follower_inertia_0(d) / np.cos(theta) ** 4
+
+
+def inertia_M2(theta, d: Design):
+    """M2(θ) = A + 3 MP(θ): the inertia on θ (eq. 10)."""
+    return inertia_A(d) + 3.0 * follower_inertia(theta, d)
+
+
+def centrifugal_H(theta, d: Design):
+    """H(θ) = (A − MP(θ)) cos θ − B (eq. 10, corrected in MODEL.md)."""
+    return (inertia_A(d) - follower_inertia(theta, d)) * np.cos(theta) - inertia_B(d)
+
+
+def static_moment(theta, omega, d: Design):
+    """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10).
+
+    Written with sec⁴θ cos θ sin θ = tan θ + tan³θ so that it is finite wherever
+    tan θ is.
+    """
+    t = np.tan(theta)
+    centrifugal = (
+        inertia_A(d) * np.sin(theta) * np.cos(theta)
+        - centrifugal_B(d) * np.sin(theta)
+        - follower_inertia_0(d) * (t + t**3)
+    )
+    return omega**2 * centrifugal + d.k * (theta - d.theta_bar) - d.moment
+
+
+def acceleration(theta, theta_dot, omega, d: Design):
+    """θ'' from eq. 10 (eq. 11 when the design has no followers)."""
+    gyro = 6.0 * follower_inertia(theta, d) * np.tan(theta) * theta_dot**2
+    return -(gyro + static_moment(theta, omega, d) + d.c * theta_dot) / inertia_M2(theta, d)

@@ -1,0 +1,94 @@
+"""Quantities in specs and options: SI numbers, or strings with a unit ("35 mm").
+
+pint is imported only when a string holds a unit, so SI-only specs start fast.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+DIMENSIONS = {
+    # name: (pint target unit, SI unit shown to users)
+    "mass": ("kg", "kg"),
+    "length": ("m", "m"),
+    "inertia": ("kg * m**2", "kg*m^2"),
+    "angle": ("rad", "rad"),
+    "angular_speed": ("rad / s", "rad/s"),
+    "stiffness": ("N * m / rad", "N*m/rad"),
+    "damping": ("N * m * s / rad", "N*m*s/rad"),
+    "moment": ("N * m", "N*m"),
+    "time": ("s", "s"),
+    "dimensionless": ("dimensionless", "1"),
+}
+
+RPM = math.pi / 30.0
+"""1 rpm in rad/s."""
+
+
+class QuantityError(ValueError):
+    """A value that is not a number of the expected dimension."""
+
+
+@functools.lru_cache(maxsize=1)
+def unit_registry():
+    import pint
+
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+def to_si(value: object, dimension: str) -> float:
+    """Convert a number (already SI) or a string such as "3000 rpm" to an SI float.
+
+    Angular speed in Hz means revolutions per second (50 Hz = 3000 rpm).
+    """
+    if isinstance(value, bool):
+        raise QuantityError("expected a number, not a boolean")
+    if isinstance(value, (int, float)):
+        return float(value)
+    if not isinstance(value, str):
+        raise QuantityError(f"expected a number or a string with a unit, got {type(value).__name__}")
+    text = value.strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    target, si = DIMENSIONS[dimension]
+    ureg = unit_registry()
+    try:
+        q = ureg.Quantity(text)
+    except Exception as exc:  # pint raises several unrelated types for bad text
+        raise QuantityError(f"cannot read {text!r} as a quantity ({exc})") from None
+    if not hasattr(q, "units"):
+        return float(q)
+    if dimension == "angular_speed" and "hertz" in q.units._units:
+        q = q * ureg.Quantity(2.0 * math.pi, "rad")
+    try:
+        return float(q.to(target).magnitude)
+    except Exception:
+        kind = dimension.replace("_", " ")
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise QuantityError(f"{text!r} is not {article} {kind} (expected {si})") from None
+
+
+def parse_span(text: str, dimension: str, *, step: bool) -> tuple[float, ...]:
+    """Read "START:STOP" (step=False) or "START:STOP:STEP" (step=True), each with optional units."""
+    parts = [p for p in text.split(":")]
+    want = 3 if step else 2
+    form = "START:STOP:STEP" if step else "START:STOP"
+    if len(parts) != want or any(not p.strip() for p in parts):
+        raise QuantityError(f"{text!r} is not of the form {form}")
+    return tuple(to_si(p, dimension) for p in parts)
+
+
+def grid(start: float, stop: float, step: float) -> list[float]:
+    """Values START, START+STEP, ... up to STOP, STOP included when reached to rounding."""
+    if not step > 0.0 or not math.isfinite(step):
+        raise QuantityError(f"STEP must be positive; got {step}")
+    if stop < start:
+        raise QuantityError(f"STOP must not be below START; got {start}:{stop}")
+    count = math.floor((stop - start) / step * (1.0 + 1e-12) + 1e-9) + 1
+    values = [start + i * step for i in range(count)]
+    if abs(values[-1] - stop) <= 1e-9 * step:
+        values[-1] = stop
+    return values
