@@ -192,3 +192,64 @@ def test_dal_does_not_import_scipy_or_matplotlib():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "HEAVY []" in done.stdout
+
+
+PAPER = CONFIGS / "paper"
+
+
+def test_bifurcate_writes_tables_and_png(tmp_path):
+    result = run("bifurcate", str(PAPER / "fig7.toml"), "--out", str(tmp_path))
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bifurcation.png", "branches.csv", "special_points.csv"]
+    header = (tmp_path / "branches.csv").read_text().splitlines()[0]
+    assert header == "branch,omega,theta,stable"
+    specials = (tmp_path / "special_points.csv").read_text().splitlines()
+    assert specials[0] == "type,omega,theta" and len(specials) == 4
+    assert (tmp_path / "bifurcation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "608.817 rpm" in result.stdout
+
+
+def test_bifurcate_json_contract(tmp_path):
+    result = run("bifurcate", DELTA0, "--param", "omega", "--out", str(tmp_path), "--json")
+    data = json.loads(result.stdout)
+    assert {"param", "branches", "special_points"} <= set(data) and data["param"] == "omega"
+    assert all({"type", "param", "theta"} == set(s) for s in data["special_points"])
+    assert {s["type"] for s in data["special_points"]} <= {"fold", "branch_point"}
+
+
+def test_bifurcate_options_override_and_units(tmp_path):
+    result = run(
+        "bifurcate", DELTA1, "--param", "lambda", "--range", "0.5:1.5", "--omega", "3000rpm",
+        "--theta-range", "-10deg:60deg", "--out", str(tmp_path), "--json",
+    )
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["param_range"] == [0.5, 1.5] and data["omega"] == pytest.approx(100 * 3.141592653589793)
+    thetas = [t for b in data["branches"] for t in b["theta"]]
+    assert min(thetas) >= -0.1745329252 - 1e-12 and max(thetas) <= 1.0471975512 + 1e-12
+
+
+def test_bifurcate_many_specs_name_files_after_each(tmp_path):
+    result = run("bifurcate", str(PAPER / "fig2.toml"), str(PAPER / "fig3.toml"), "--out", str(tmp_path))
+    assert result.exit_code == 0, result.output
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert "fig2_bifurcation.png" in names and "fig3_branches.csv" in names and len(names) == 6
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--param", "stiffness"], "--param must be one of"),
+        (["--param", "lambda"], "--omega is needed"),
+        (["--param", "omega", "--range", "10:5"], "--range"),
+        (["--param", "omega", "--range", "1 kg:2 kg"], "--range"),
+        (["--param", "omega", "--theta-range", "-200deg:10deg"], "--theta-range"),
+        (["--param", "mP", "--omega", "100"], "followers"),
+        ([], "--param"),
+    ],
+)
+def test_bifurcate_bad_input_exits_2(tmp_path, args, needle):
+    result = run("bifurcate", DELTA0, *args, "--out", str(tmp_path))
+    assert result.exit_code == 2, result.output
+    assert needle in result.stderr and "Traceback" not in result.output
+    assert list(tmp_path.iterdir()) == []

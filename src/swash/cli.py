@@ -243,6 +243,122 @@ def convert(
         sys.stdout.write(spec_text)
 
 
+def output_paths(out_dir: Path, paths: list[str], names: list[str]) -> list[dict[str, Path]]:
+    """One file set per spec: plain names with one spec, named after each spec with several."""
+    if len(paths) == 1:
+        return [{n: out_dir / n for n in names}]
+    stems = [Path(p).stem if p != STDIN else "stdin" for p in paths]
+    if len(set(stems)) != len(stems):
+        raise UsageError("several specs share a file name; give them distinct names or run them one by one")
+    return [{n: out_dir / f"{stem}_{n}" for n in names} for stem in stems]
+
+
+OutOpt = Annotated[Path, typer.Option("--out", help="folder for the CSV and PNG outputs (created if missing)")]
+
+
+@app.command()
+@guarded
+def bifurcate(
+    ctx: typer.Context,
+    specs: SpecArgs = None,
+    param: Annotated[
+        Optional[str], typer.Option("--param", help="omega, lambda, l, k, theta_bar, rho, mG, r, moment or mP", show_default=False)
+    ] = None,
+    span: Annotated[Optional[str], typer.Option("--range", help="parameter range START:STOP (units allowed)", show_default=False)] = None,
+    theta_span: Annotated[
+        Optional[str], typer.Option("--theta-range", help="θ window START:STOP, e.g. -10deg:60deg", show_default=False)
+    ] = None,
+    omega: Annotated[
+        Optional[str], typer.Option("--omega", help="fixed shaft speed of a non-ω sweep, e.g. 3000rpm", show_default=False)
+    ] = None,
+    out_dir: OutOpt = Path("swash-out"),
+    json_out: JsonOpt = False,
+) -> None:
+    """Bifurcation diagram of the equilibria in one parameter, by continuation (eqs. 10-11)."""
+    from .bifurcation import SweepError
+    from .bifurcation import bifurcate as trace
+    from .model import PARAMETER_DIMENSIONS, PARAMETERS
+    from .units import parse_span, to_si
+
+    if param is not None and param not in PARAMETERS:
+        raise UsageError(f"--param must be one of {', '.join(PARAMETERS)}; got {param!r}")
+    paths = spec_paths(ctx, specs)
+    loaded = load_all(paths)
+    files = output_paths(out_dir, paths, ["branches.csv", "special_points.csv", "bifurcation.png"])
+    results = []
+    for path, spec in zip(paths, loaded):
+        sweep = spec.sweep
+        name = param or (sweep.param if sweep else None)
+        if name is None:
+            raise UsageError(f"{label(path)}: give --param (the spec has no [sweep] table)")
+        same = sweep is not None and sweep.param == name
+        p_range = (
+            option_value("--range", parse_span, span, PARAMETER_DIMENSIONS[name], step=False)
+            if span is not None
+            else (sweep.range if same else None)
+        )
+        t_range = (
+            option_value("--theta-range", parse_span, theta_span, "angle", step=False)
+            if theta_span is not None
+            else (sweep.theta_range if sweep else None)
+        )
+        w = option_value("--omega", to_si, omega, "angular_speed") if omega is not None else (sweep.omega if sweep else None)
+        design = spec.to_design()
+        omega_max = spec.operating.omega_max if spec.operating else None
+        try:
+            diagram = trace(design, name, p_range, t_range, w, omega_max)
+        except SweepError as exc:
+            raise UsageError(f"{label(path)}: {exc}") from None
+        results.append((path, spec, diagram))
+
+    for (path, spec, diagram), target in zip(results, files):
+        write_bifurcation(diagram, target, spec.name or label(path))
+    if json_out:
+        docs = [{"file": label(p), "name": s.name} | d.as_dict() for p, s, d in results]
+        print(to_json(docs[0] if len(docs) == 1 else docs))
+        return
+    for (path, spec, diagram), target in zip(results, files):
+        show_special_points(diagram, spec.name or label(path))
+        out.print(f"wrote {target['branches.csv']}, {target['special_points.csv']}, {target['bifurcation.png']}", markup=False)
+
+
+def write_bifurcation(diagram, target: dict[str, Path], title: str) -> None:
+    from .output import write_csv_atomic
+    from .plots import plot_bifurcation
+
+    name = diagram.param
+    rows = (
+        (i, repr(float(p)), repr(float(t)), int(s))
+        for i, b in enumerate(diagram.branches)
+        for p, t, s in zip(b.param, b.theta, b.stable)
+    )
+    write_csv_atomic(target["branches.csv"], ["branch", name, "theta", "stable"], rows)
+    write_csv_atomic(
+        target["special_points.csv"],
+        ["type", name, "theta"],
+        ((s.type, repr(s.param), repr(s.theta)) for s in diagram.special_points),
+    )
+    plot_bifurcation(diagram, target["bifurcation.png"], title)
+
+
+def show_special_points(diagram, title: str) -> None:
+    import math
+
+    from .plots import axis_label, display_value
+
+    table = Table(title=f"{title}: special points in {axis_label(diagram.param)}")
+    table.add_column("type")
+    table.add_column(diagram.param, justify="right")
+    table.add_column("θ \\[deg]", justify="right")
+    for s in diagram.special_points:
+        table.add_row(s.type, display_value(diagram.param, s.param), f"{math.degrees(s.theta):.6g}")
+    if not diagram.special_points:
+        table.add_row("(none)", "-", "-")
+    out.print(table)
+    stable = sum(int(b.stable.any()) for b in diagram.branches)
+    out.print(f"{len(diagram.branches)} branches ({stable} with stable parts)", markup=False)
+
+
 @app.command()
 def schema() -> None:
     """Print the JSON Schema of spec files (for editors)."""

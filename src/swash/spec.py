@@ -12,8 +12,8 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, WithJsonSchema
 from pydantic import model_validator
 
-from .model import Design
-from .units import DIMENSIONS, QuantityError, to_si
+from .model import PARAMETER_DIMENSIONS, PARAMETERS, Design
+from .units import DIMENSIONS, QuantityError, parse_span, to_si
 
 STDIN = "-"
 
@@ -120,6 +120,30 @@ class Stops(_Table):
         return self
 
 
+class Sweep(_Table):
+    """The default sweep of `swash bifurcate` for this design (its options override it)."""
+
+    param: Literal[PARAMETERS] = Field(description="the parameter to sweep")
+    range: tuple[float, float] | None = Field(None, description='"START:STOP" in the parameter\'s units')
+    theta_range: tuple[float, float] | None = Field(None, description='"START:STOP" angles, e.g. "-90 deg:90 deg"')
+    omega: Quantity("angular_speed", "fixed shaft speed of a non-omega sweep", ge=0) | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _read_spans(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        dims = {"range": PARAMETER_DIMENSIONS.get(data.get("param"), "dimensionless"), "theta_range": "angle"}
+        for key, dimension in dims.items():
+            if isinstance(data.get(key), str):
+                try:
+                    data[key] = parse_span(data[key], dimension, step=False)
+                except QuantityError as exc:
+                    raise ValueError(f"`sweep.{key}`: {exc}") from None
+        return data
+
+
 class Spec(_Table):
     """A swash plate design (paper Table 1 and eqs. 10-12)."""
 
@@ -141,6 +165,7 @@ class Spec(_Table):
     operating: Operating | None = None
     load: Load | None = None
     stops: Stops | None = None
+    sweep: Sweep | None = None
 
     @model_validator(mode="after")
     def _one_arm(self) -> Spec:
@@ -274,10 +299,10 @@ def design_to_dict(d: Design, name: str | None, template: Spec | None = None) ->
     if d.has_followers or (template and template.followers):
         out["followers"] = {"n": d.n, "mP": d.mP} | ({"bore": d.bore} if d.bore is not None else {})
     if template is not None:
-        for table in ("operating", "stops"):
+        for table in ("operating", "stops", "sweep"):
             value = getattr(template, table)
             if value is not None:
-                out[table] = value.model_dump(exclude_none=True)
+                out[table] = value.model_dump(mode="json", exclude_none=True)
     if d.moment:
         out["load"] = {"moment": d.moment}
     return out

@@ -14,10 +14,11 @@ from .equations import (
     inertia_M2,
     static_moment,
 )
-from .equilibrium import PARAMETERS, EquilibriumProblem, coefficients, parameter_value
+from .equilibrium import PARAMETER_DIMENSIONS, PARAMETERS, EquilibriumProblem, coefficients, parameter_value
 
 __all__ = [
     "PARAMETERS",
+    "PARAMETER_DIMENSIONS",
     "Conversion",
     "DalRange",
     "Design",

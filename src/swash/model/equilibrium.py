@@ -20,8 +20,22 @@ import numpy as np
 from .design import Design
 from .equations import follower_inertia_0
 
-PARAMETERS = ("omega", "lambda", "l", "k", "theta_bar", "rho", "mG", "r", "moment", "mP")
-"""Sweepable parameters. ``r`` is swept at fixed arm length l; ``lambda`` at fixed r."""
+PARAMETER_DIMENSIONS = {
+    "omega": "angular_speed",
+    "lambda": "dimensionless",
+    "l": "length",
+    "k": "stiffness",
+    "theta_bar": "angle",
+    "rho": "inertia",
+    "mG": "mass",
+    "r": "length",
+    "moment": "moment",
+    "mP": "mass",
+}
+"""Sweepable parameters and their physical dimensions.
+
+``r`` is swept at fixed arm length l; ``lambda`` at fixed r."""
+PARAMETERS = tuple(PARAMETER_DIMENSIONS)
 
 
 def parameter_value(d: Design, omega: float, name: str) -> float:

@@ -1,0 +1,206 @@
+"""Bifurcation diagrams against the paper's figures and independent closed forms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from swash.bifurcation import SweepError, bifurcate
+from swash.model import EquilibriumProblem, convert, inertia_A
+from swash.spec import load_spec
+
+from support import CONFIGS, TABLE1, table1
+
+RPM = math.pi / 30
+
+
+def paper(fig: int):
+    spec = load_spec(CONFIGS / "paper" / f"fig{fig}.toml")
+    s = spec.sweep
+    return bifurcate(spec.to_design(), s.param, s.range, s.theta_range, s.omega)
+
+
+def of_type(diagram, kind):
+    return [s for s in diagram.special_points if s.type == kind]
+
+
+def omega_folds_closed_form(d) -> list[tuple[float, float]]:
+    """Folds in ω of eq. 11 without the model code: ω²(θ) = −k(θ − θ̄)/D(θ),
+    D = (A cos θ − B − δJ3) sin θ, is stationary at a fold: N'D − N D' = 0."""
+    a = d.rho + d.mG * d.l**2
+    bd = d.mG * d.r * d.l + 2 * d.delta * d.rho
+    N = lambda t: -d.k * (t - d.theta_bar)
+    D = lambda t: (a * math.cos(t) - bd) * math.sin(t)
+    dD = lambda t: a * math.cos(2 * t) - bd * math.cos(t)
+    g = lambda t: -d.k * D(t) - N(t) * dD(t)
+    grid = np.linspace(-math.pi + 1e-6, math.pi - 1e-6, 20001)
+    vals = np.array([g(t) for t in grid])
+    folds = []
+    for i in np.flatnonzero(np.sign(vals[1:]) != np.sign(vals[:-1])):
+        t = brentq(g, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15)
+        w2 = N(t) / D(t)
+        if w2 > 0 and math.sqrt(w2) <= 1500 * RPM:
+            folds.append((math.sqrt(w2), t))
+    return sorted(folds)
+
+
+def test_fig2_pitchfork_at_lambda_one():
+    """Fig. 2 (ρ = 0, k = 0): a subcritical pitchfork at λ = 1, θ = 0."""
+    diagram = paper(2)
+    (bp,) = of_type(diagram, "branch_point")
+    assert bp.param == pytest.approx(1.0, rel=1e-12) and abs(bp.theta) < 1e-12
+    assert not of_type(diagram, "fold")
+    # subcritical: the side branches cos θ = 1/λ exist for λ > 1 and are unstable
+    side = [b for b in diagram.branches if np.ptp(b.theta) > 0.1 and np.all(np.abs(b.theta) < 3)]
+    assert side and all(not b.stable[np.abs(b.theta) > 0.05].any() for b in side)
+    for b in side:
+        mask = np.abs(b.theta) > 1e-3
+        np.testing.assert_allclose(np.cos(b.theta[mask]), 1 / b.param[mask], rtol=1e-10)
+
+
+def test_fig3_two_pitchforks_at_closed_form():
+    """Fig. 3 (ρ = 1.5e-4, δ = 0, k = 0): pitchforks where Λ0 = 1, λ = (1 ± √(1 − 4ρ/(m_G r²)))/2."""
+    root = math.sqrt(1 - 4 * TABLE1["rho"] / (TABLE1["mG"] * TABLE1["r"] ** 2))
+    bps = sorted(s.param for s in of_type(paper(3), "branch_point"))
+    assert bps == pytest.approx([(1 - root) / 2, (1 + root) / 2], rel=1e-12)
+    assert bps == pytest.approx([0.429, 0.572], abs=1e-3), "paper sec. 4.3"
+
+
+def test_fig4_pitchfork_shifts_right():
+    """Fig. 4 (δ = 1): the pitchfork moves right of λ = 1, to Λ1 = 1: λ = (1 + √(1 + 4ρ/(m_G r²)))/2."""
+    (bp,) = of_type(paper(4), "branch_point")
+    closed = (1 + math.sqrt(1 + 4 * TABLE1["rho"] / (TABLE1["mG"] * TABLE1["r"] ** 2))) / 2
+    assert bp.param == pytest.approx(closed, rel=1e-12) and bp.param > 1.0
+    assert max(s.param for s in of_type(paper(3), "branch_point")) < 1.0
+
+
+def test_fig5_spring_unfolds_pitchfork_into_saddle_nodes():
+    """Fig. 5 (ρ = 0, k = 2, θ̄ = π/9): no branch point is left; saddle-nodes solve f = f_θ = 0."""
+    from scipy.optimize import fsolve
+
+    diagram = paper(5)
+    assert not of_type(diagram, "branch_point")
+    folds = of_type(diagram, "fold")
+    assert folds
+    d, w = diagram.design, diagram.omega
+    r, mG = d.r, d.mG
+
+    def system(v):
+        t, lam = v
+        l = lam * r
+        return [
+            w**2 * mG * (l * l * math.cos(t) - r * l) * math.sin(t) + d.k * (t - d.theta_bar),
+            w**2 * mG * (l * l * math.cos(2 * t) - r * l * math.cos(t)) + d.k,
+        ]
+
+    for s in folds:
+        t, lam = fsolve(system, [s.theta, s.param], xtol=1e-14)
+        assert s.param == pytest.approx(lam, rel=1e-10) and s.theta == pytest.approx(t, abs=1e-9)
+
+
+@pytest.mark.parametrize("fig, count", [(6, 2), (7, 3)])
+def test_fig6_fig7_folds_against_closed_form(fig, count):
+    """Figs. 6-7: every fold in 0..1500 rpm, located to 1e-12 relative in ω."""
+    diagram = paper(fig)
+    found = sorted((s.param, s.theta) for s in of_type(diagram, "fold"))
+    expected = omega_folds_closed_form(diagram.design)
+    assert len(found) == len(expected) == count
+    for (w, t), (we, te) in zip(found, expected):
+        assert w == pytest.approx(we, rel=1e-12)
+        assert t == pytest.approx(te, abs=1e-7)
+
+
+def test_fig7_changes_above_609_rpm():
+    """Fig. 7: the δ = 1 diagram changes qualitatively above about 609 rpm: a fold there, and
+    two more equilibria beyond it."""
+    diagram = paper(7)
+    change = [s for s in of_type(diagram, "fold") if abs(s.param / RPM - 609) < 1.0]
+    assert len(change) == 1
+    f = EquilibriumProblem.for_design(diagram.design, 0.0, "omega")
+    th = np.linspace(-math.pi, math.pi, 200001)
+
+    def count(rpm):
+        v = f.f(th, np.full_like(th, rpm * RPM))
+        return int(np.sum(np.sign(v[1:]) != np.sign(v[:-1])))
+
+    assert count(620) == count(600) + 2
+
+
+def test_fig7_loses_the_stable_branch_near_zero():
+    """Fig. 7: the stable branch from θ̄ folds (550 rpm) and is gone at high speed; in Fig. 6 it persists."""
+    for fig, survives in ((6, True), (7, False)):
+        diagram = paper(fig)
+        top = diagram.param_range[1]
+        near_zero = [
+            b for b in diagram.branches if np.any((np.abs(b.param - top) < 1e-9) & b.stable & (np.abs(b.theta) < math.pi / 6))
+        ]
+        assert bool(near_zero) is survives
+
+
+@pytest.mark.parametrize("fig", [2, 3, 4, 5, 6, 7])
+def test_every_point_is_an_equilibrium_with_consistent_stability(fig):
+    diagram = paper(fig)
+    d, w = diagram.design, diagram.omega
+    f = EquilibriumProblem.for_design(d, w or 0.0, diagram.param)
+    for b in diagram.branches:
+        res = np.abs(f.f(b.theta, b.param))
+        scale = np.array([f.scale(float(t), float(p)) for t, p in zip(b.theta, b.param)]) + 1e-300
+        assert np.all(res <= 1e-9 * np.maximum(scale, 1e-3))
+        slope = f.f_x(b.theta, b.param)
+        assert np.array_equal(b.stable, slope > 0)
+    for s in of_type(diagram, "fold"):
+        assert abs(f.f(s.theta, s.param)) < 1e-10 * f.scale(s.theta, s.param)
+        assert abs(f.f_x(s.theta, s.param)) < 1e-8 * max(1.0, abs(f.f_xx(s.theta, s.param)))
+
+
+def test_edge_branches_when_k_is_zero():
+    """θ = ±180° is an equilibrium for every λ when k = 0: both window edges are branches."""
+    diagram = paper(3)
+    edges = [b for b in diagram.branches if np.allclose(np.abs(b.theta), math.pi, atol=1e-12)]
+    assert len(edges) == 2
+
+
+def test_converted_twin_has_the_same_omega_diagram():
+    d = table1(1.0, 0)
+    twin = convert(d, 1).design
+    a, b = bifurcate(d, "omega"), bifurcate(twin, "omega")
+    fa = sorted((s.type, s.param, s.theta) for s in a.special_points)
+    fb = sorted((s.type, s.param, s.theta) for s in b.special_points)
+    assert [t for t, *_ in fa] == [t for t, *_ in fb]
+    for (_, pa, ta), (_, pb, tb) in zip(fa, fb):
+        assert pb == pytest.approx(pa, rel=1e-10) and tb == pytest.approx(ta, abs=1e-9)
+    assert inertia_A(twin) != pytest.approx(inertia_A(d))
+
+
+@pytest.mark.parametrize("param", ["k", "theta_bar", "rho", "mG", "l", "r", "moment"])
+def test_linear_parameters_follow_closed_form(param):
+    """ω², k, θ̄, m_G and ρ enter f linearly: p along the curve is a closed form of θ."""
+    d = table1(1.0, 1, moment=0.05)
+    diagram = bifurcate(d, param, omega=400 * RPM)
+    f = EquilibriumProblem.for_design(d, 400 * RPM, param)
+    checked = 0
+    for b in diagram.branches:
+        for t, p in zip(b.theta[::7], b.param[::7]):
+            roots = f.parameter_roots(float(t))
+            assert any(math.isclose(p, r, rel_tol=1e-9, abs_tol=1e-12) for r in roots)
+            checked += 1
+    assert checked > 10
+
+
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        (dict(param="omega", param_range=(-1.0, 10.0)), "omega must be >= 0"),
+        (dict(param="lambda"), "--omega is needed"),
+        (dict(param="mP", omega=10.0), "followers"),
+        (dict(param="omega", theta_range=(-4.0, 0.0)), "--theta-range"),
+        (dict(param="theta_bar", omega=10.0, param_range=(-2.0, 0.0)), "90 deg"),
+        (dict(param="stiffness", omega=10.0), "--param must be one of"),
+    ],
+)
+def test_bad_sweeps_are_rejected(kwargs, needle):
+    with pytest.raises(SweepError, match=needle):
+        bifurcate(table1(), **kwargs)
