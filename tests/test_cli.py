@@ -253,3 +253,74 @@ def test_bifurcate_bad_input_exits_2(tmp_path, args, needle):
     assert result.exit_code == 2, result.output
     assert needle in result.stderr and "Traceback" not in result.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_simulate_writes_csv_png_and_summary(tmp_path):
+    result = run("simulate", DELTA1, "--omega", "0rpm:700rpm", "--ramp-time", "2", "--out", str(tmp_path), "--json")
+    assert result.exit_code == 0, result.stderr
+    (row,) = json.loads(result.stdout)
+    keys = {"final_theta", "min_theta", "max_theta", "overshoot", "settling_time", "equilibrium", "settled",
+            "branch_lost_speed", "t_end", "t_end_source", "status", "impacts"}
+    assert keys <= set(row)
+    assert row["branch_lost_speed"] == pytest.approx(550.1 * 3.141592653589793 / 30, rel=2e-3)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["trajectory.csv", "trajectory.png"]
+    lines = (tmp_path / "trajectory.csv").read_text().splitlines()
+    assert lines[0] == "t,theta,theta_dot,omega" and len(lines) == 2002
+
+
+def test_simulate_followers_add_displacement_and_grid_adds_theta0(tmp_path):
+    result = run("simulate", FOLLOWERS, DELTA0, "--omega", "800rpm", "--theta0", "0deg:20deg:10deg",
+                 "--t-end", "0.2", "--out", str(tmp_path), "--json")
+    assert result.exit_code == 0, result.stderr
+    assert len(json.loads(result.stdout)) == 6
+    header = (tmp_path / "table1_followers_trajectory.csv").read_text().splitlines()[0]
+    assert header == "theta0,t,theta,theta_dot,omega,displacement"
+    assert (tmp_path / "table1_delta0_trajectory.png").exists()
+
+
+def test_simulate_profile_file(tmp_path):
+    profile = tmp_path / "drive.csv"
+    profile.write_text("t,rpm\n0,0\n0.5,600\n1.0,300\n")
+    result = run("simulate", DELTA0, "--omega-profile", str(profile), "--out", str(tmp_path / "o"), "--json")
+    assert result.exit_code == 0, result.stderr
+    (row,) = json.loads(result.stdout)
+    assert row["omega_final"] == pytest.approx(300 * 3.141592653589793 / 30)
+
+
+def test_simulate_model_limit_exits_1(tmp_path):
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(Path(FOLLOWERS).read_text().replace('mP = "20 g"', 'mP = "60 g"'))
+    result = run("simulate", str(heavy), "--omega", "3000rpm", "--t-end", "0.5", "--out", str(tmp_path / "o"))
+    assert result.exit_code == 1
+    assert "89°" in result.stderr and "Traceback" not in result.output
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        ([], "--omega"),
+        (["--omega", "3 kg"], "--omega"),
+        (["--omega", "0rpm:10rpm"], "--ramp-time"),
+        (["--omega", "100rpm", "--t-end", "-1"], "--t-end"),
+        (["--omega", "100rpm", "--theta0", "1:2"], "--theta0"),
+        (["--omega", "100rpm", "--samples", "1"], "--samples"),
+        (["--omega", "100rpm", "--rtol", "2"], "--rtol"),
+        (["--omega-profile", "/nonexistent.csv"], "no such file"),
+    ],
+)
+def test_simulate_bad_input_exits_2(tmp_path, args, needle):
+    result = run("simulate", DELTA0, *args, "--out", str(tmp_path))
+    assert result.exit_code == 2, result.output
+    assert needle in result.stderr and "Traceback" not in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [("t,speed\n0,1\n", "columns"), ("t,rpm\n0,1\n1,x\n", "line 3"), ("t,rpm\n0,1\n0,2\n", "increase"), ("t,rpm\n0,-5\n", ">= 0")],
+)
+def test_simulate_bad_profile_files(tmp_path, text, needle):
+    profile = tmp_path / "p.csv"
+    profile.write_text(text)
+    result = run("simulate", DELTA0, "--omega-profile", str(profile), "--out", str(tmp_path / "o"))
+    assert result.exit_code == 2 and needle in result.stderr

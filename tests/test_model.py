@@ -121,7 +121,8 @@ def test_attainable_range_is_exact(p, target):
     roots = arm_lengths(p["mG"], p["rho"], p["r"], p["delta"], target)
     if abs(target - rng.minimum) > 1e-9 * target:
         assert bool(roots) == rng.contains(target)
-    ls = np.geomspace(1e-6, 10.0, 20001) * p["r"]
+    top = 10.0 * max(p["r"], rng.l_at_minimum or 0.0)
+    ls = np.geomspace(1e-6 * p["r"], top, 40001)
     grid = (p["rho"] + p["mG"] * ls**2) / (2 * p["delta"] * p["rho"] + p["mG"] * p["r"] * ls)
     assert rng.minimum <= grid.min() * (1 + 1e-12)
     if rng.l_at_minimum is not None:  # ρ = 0: an infimum (0) that no arm length attains

@@ -14,6 +14,8 @@ _API = {
     "Design": "swash.model",
     "dal": "swash.api",
     "convert": "swash.api",
+    "simulate": "swash.api",
+    "bifurcate": "swash.api",
 }
 
 __all__ = sorted(_API)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -357,6 +358,247 @@ def show_special_points(diagram, title: str) -> None:
     out.print(table)
     stable = sum(int(b.stable.any()) for b in diagram.branches)
     out.print(f"{len(diagram.branches)} branches ({stable} with stable parts)", markup=False)
+
+
+def read_speed_profile(path: Path):
+    """A CSV with columns t [s] and rpm, t increasing: ω(t) interpolated linearly."""
+    import csv
+
+    from .simulation import SpeedProfile
+
+    where = f"--omega-profile {path}"
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+    except FileNotFoundError:
+        raise UsageError(f"{where}: no such file") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise UsageError(f"{where}: cannot read ({exc})") from None
+    if not rows or not {"t", "rpm"} <= set(rows[0]):
+        raise UsageError(f"{where}: needs a header with columns `t` and `rpm` and at least one row")
+    t, rpm = [], []
+    for line, row in enumerate(rows, start=2):
+        try:
+            tv, wv = float(row["t"]), float(row["rpm"])
+        except (TypeError, ValueError):
+            raise UsageError(f"{where}: line {line}: `t` and `rpm` must be numbers; got {row['t']!r}, {row['rpm']!r}") from None
+        if not (math.isfinite(tv) and math.isfinite(wv)) or wv < 0:
+            raise UsageError(f"{where}: line {line}: t must be finite and rpm finite and >= 0")
+        if t and not tv > t[-1]:
+            raise UsageError(f"{where}: line {line}: t must increase; got {tv} after {t[-1]}")
+        t.append(tv)
+        rpm.append(wv)
+    if t[0] > 0:
+        t.insert(0, 0.0)
+        rpm.insert(0, rpm[0])
+    return SpeedProfile.table(t, [w * math.pi / 30.0 for w in rpm], str(path))
+
+
+def speed_profile(omega: str | None, ramp_time: float | None, profile: Path | None, t_end: float | None):
+    from .simulation import SpeedProfile
+    from .units import parse_span, to_si
+
+    if (omega is None) == (profile is None):
+        raise UsageError("give one of --omega (3000rpm, or a ramp 0rpm:6000rpm) and --omega-profile FILE.csv")
+    if profile is not None:
+        return read_speed_profile(profile)
+    if ":" in omega:
+        w0, w1 = option_value("--omega", parse_span, omega, "angular_speed", step=False)
+        if w0 < 0 or w1 < 0:
+            raise UsageError(f"--omega: speeds must be >= 0; got {omega!r}")
+        duration = ramp_time if ramp_time is not None else t_end
+        if duration is None:
+            raise UsageError("--omega with a ramp needs --ramp-time or --t-end (the ramp then lasts the whole run)")
+        return SpeedProfile.ramp(w0, w1, duration)
+    w = option_value("--omega", to_si, omega, "angular_speed")
+    if w < 0:
+        raise UsageError(f"--omega must be >= 0; got {omega!r}")
+    return SpeedProfile.constant(w)
+
+
+def initial_angles(text: str | None) -> list[float] | None:
+    from .units import grid, parse_span, to_si
+
+    if text is None:
+        return None
+    if text.count(":") == 2:
+        return option_value("--theta0", grid, *option_value("--theta0", parse_span, text, "angle", step=True))
+    if ":" in text:
+        raise UsageError(f"--theta0: give an angle or a grid START:STOP:STEP; got {text!r}")
+    return [option_value("--theta0", to_si, text, "angle")]
+
+
+def summary_row(path: str, spec, run, t_end: float, t_end_note: str, profile) -> dict:
+    s = run.summary
+    return {
+        "file": label(path),
+        "name": spec.name,
+        "theta0": run.theta0,
+        "theta_dot0": run.theta_dot0,
+        "t_end": t_end,
+        "t_end_source": t_end_note,
+        "omega_profile": profile.description,
+        "omega_final": float(run.omega[-1]),
+        "status": s.status,
+        "message": s.message,
+        "final_theta": s.final_theta,
+        "min_theta": s.min_theta,
+        "max_theta": s.max_theta,
+        "overshoot": s.overshoot,
+        "settling_time": s.settling_time,
+        "equilibrium": s.equilibrium,
+        "settled": s.settled,
+        "tracked_equilibrium": s.tracked,
+        "on_tracked_branch": s.on_tracked_branch,
+        "branch_lost_speed": s.branch_lost_speed,
+        "branch_lost_time": s.branch_lost_time,
+        "impacts": [
+            {"t": i.t, "theta": i.q, "theta_dot_before": i.q_dot_before, "theta_dot_after": i.q_dot_after, "stop": i.stop}
+            for i in run.impacts
+        ],
+        "sticking": [[a, b] for a, b in run.sticking],
+    }
+
+
+@app.command()
+@guarded
+def simulate(
+    ctx: typer.Context,
+    specs: SpecArgs = None,
+    omega: Annotated[
+        Optional[str], typer.Option("--omega", help="shaft speed 3000rpm, or a linear ramp 0rpm:6000rpm", show_default=False)
+    ] = None,
+    ramp_time: Annotated[Optional[float], typer.Option("--ramp-time", help="ramp duration [s] (default: the whole run)", show_default=False)] = None,
+    omega_profile: Annotated[
+        Optional[Path], typer.Option("--omega-profile", help="CSV with columns t [s] and rpm", show_default=False)
+    ] = None,
+    t_end: Annotated[Optional[float], typer.Option("--t-end", help="end time [s] (default: long enough to settle)", show_default=False)] = None,
+    theta0: Annotated[
+        Optional[str], typer.Option("--theta0", help="initial angle, or a grid -10deg:40deg:1deg (default θ̄)", show_default=False)
+    ] = None,
+    theta_dot0: Annotated[float, typer.Option("--theta-dot0", help="initial angular velocity [rad/s]")] = 0.0,
+    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance")] = 1e-8,
+    atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
+    samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,
+    out_dir: OutOpt = Path("swash-out"),
+    json_out: JsonOpt = False,
+) -> None:
+    """Time simulation of the swash angle under a speed profile (eq. 10, eq. 11 without followers)."""
+    from .simulation import simulate as run_batch
+
+    if t_end is not None and not (t_end > 0 and math.isfinite(t_end)):
+        raise UsageError(f"--t-end must be positive; got {t_end}")
+    if ramp_time is not None and not (ramp_time > 0 and math.isfinite(ramp_time)):
+        raise UsageError(f"--ramp-time must be positive; got {ramp_time}")
+    if not (0 < rtol < 1) or not (atol > 0):
+        raise UsageError(f"--rtol must lie in (0, 1) and --atol be positive; got {rtol}, {atol}")
+    if samples < 2:
+        raise UsageError(f"--samples must be at least 2; got {samples}")
+    if not math.isfinite(theta_dot0):
+        raise UsageError(f"--theta-dot0 must be finite; got {theta_dot0}")
+    profile = speed_profile(omega, ramp_time, omega_profile, t_end)
+    angles = initial_angles(theta0)
+    paths = spec_paths(ctx, specs)
+    loaded = load_all(paths)
+    designs = [s.to_design() for s in loaded]
+    for path, d in zip(paths, designs):
+        for a in angles or [d.theta_bar]:
+            if d.has_followers and abs(a) >= math.radians(89.0):
+                raise UsageError(f"{label(path)}: --theta0 must lie within ±89 deg with followers; got {math.degrees(a):g} deg")
+    stops = [(sp.stops.theta_min if sp.stops.theta_min is not None else -math.inf,
+              sp.stops.theta_max if sp.stops.theta_max is not None else math.inf,
+              sp.stops.restitution) if sp.stops else None for sp in loaded]
+    for path, st, d in zip(paths, stops, designs):
+        if st is not None:
+            for a in angles or [d.theta_bar]:
+                if not st[0] <= a <= st[1]:
+                    raise UsageError(f"{label(path)}: the initial angle {math.degrees(a):g} deg lies outside the stops")
+    files = output_paths(out_dir, paths, ["trajectory.csv", "trajectory.png"])
+
+    from .simulation import default_t_end
+
+    note = "given (--t-end)" if t_end is not None else "default: the profile's end plus five 2 % settling times"
+    if t_end is None:
+        t_end = max(default_t_end(d, profile, a) for d in designs for a in (angles or [d.theta_bar]))
+    count = len(designs) * (len(angles) if angles else 1)
+    runs = with_progress(count, lambda progress: run_batch(
+        designs, profile, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, rtol=rtol, atol=atol,
+        samples=samples, stops=stops, progress=progress))
+    per_spec = len(angles) if angles else 1
+    groups = [runs[i * per_spec:(i + 1) * per_spec] for i in range(len(designs))]
+    for (path, spec, group), target in zip(zip(paths, loaded, groups), files):
+        write_trajectories(group, target, spec.name or label(path), grid=angles is not None and len(angles) > 1)
+    rows = [summary_row(p, s, r, t_end, note, profile) for p, s, g in zip(paths, loaded, groups) for r in g]
+    failed = any(r["status"] != "finished" for r in rows)
+    if json_out:
+        print(to_json(rows))
+    else:
+        show_simulation(rows, t_end, note, profile)
+        for target in files:
+            out.print(f"wrote {target['trajectory.csv']}, {target['trajectory.png']}", markup=False)
+    bad = [r for r in rows if r["status"] != "finished"]
+    for r in bad[:3]:
+        err.print(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}", markup=False)
+    if len(bad) > 3:
+        err.print(f"error: {len(bad) - 3} more runs did not finish (see --json)", markup=False)
+    if failed:
+        raise typer.Exit(EXIT_FAIL)
+
+
+def with_progress(count: int, work):
+    """Run work(progress) with a progress bar on a terminal for long batches."""
+    if count < 50 or not err.is_terminal:
+        return work(None)
+    from rich.progress import Progress
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task(f"{count} trajectories", total=1.0)
+        return work(lambda fraction: bar.update(task, completed=fraction))
+
+
+def write_trajectories(group, target: dict[str, Path], title: str, grid: bool) -> None:
+    from .output import write_csv_atomic
+    from .plots import plot_trajectories
+
+    bore = group[0].displacement is not None
+    header = (["theta0"] if grid else []) + ["t", "theta", "theta_dot", "omega"] + (["displacement"] if bore else [])
+
+    def rows():
+        for run in group:
+            disp = run.displacement
+            for j in range(len(run.t)):
+                row = ([repr(run.theta0)] if grid else []) + [
+                    repr(float(run.t[j])), repr(float(run.theta[j])), repr(float(run.theta_dot[j])), repr(float(run.omega[j]))
+                ]
+                if bore:
+                    row.append(repr(float(disp[j])))
+                yield row
+
+    write_csv_atomic(target["trajectory.csv"], header, rows())
+    plot_trajectories(group, target["trajectory.png"], title)
+
+
+def show_simulation(rows: list[dict], t_end: float, note: str, profile) -> None:
+    deg = lambda v: "-" if v is None else f"{math.degrees(v):.5g}"  # noqa: E731
+    table = Table(title=f"Simulation: {profile.description}, t_end = {t_end:.4g} s ({note})")
+    for col in ("spec", "θ0 \\[deg]", "final θ", "min θ", "max θ", "overshoot", "2 % settling \\[s]", "equilibrium \\[deg]", "branch", "status"):
+        table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
+    shown = rows if len(rows) <= 40 else rows[:20] + rows[-20:]
+    for r in shown:
+        if r["branch_lost_speed"] is not None:
+            branch = f"left at {r['branch_lost_speed'] * 30 / math.pi:.6g} rpm (t = {r['branch_lost_time']:.4g} s)"
+        else:
+            branch = "followed" if r["on_tracked_branch"] else ("not settled" if not r["settled"] else "other")
+        table.add_row(
+            r["name"] or r["file"], deg(r["theta0"]), deg(r["final_theta"]), deg(r["min_theta"]), deg(r["max_theta"]),
+            "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g} %",
+            "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
+            deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),
+            branch, r["status"] + (f", {len(r['impacts'])} impacts" if r["impacts"] else ""),
+        )
+    out.print(table)
+    if len(rows) > 40:
+        out.print(f"({len(rows) - 40} more runs in --json)", markup=False)
 
 
 @app.command()

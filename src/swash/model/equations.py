@@ -51,22 +51,45 @@ def centrifugal_H(theta, d: Design):
     return (inertia_A(d) - follower_inertia(theta, d)) * np.cos(theta) - inertia_B(d)
 
 
-def static_moment(theta, omega, d: Design):
-    """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10).
+def centrifugal_G(theta, A, Bd, P0):
+    """(H(θ) − δJ3) sin θ = (A cos θ − B − δJ3) sin θ − MP0 (tan θ + tan³θ), MP0 = n m_P r²/2.
 
-    Written with sec⁴θ cos θ sin θ = tan θ + tan³θ so that it is finite wherever
-    tan θ is.
+    Uses sec⁴θ cos θ sin θ = tan θ + tan³θ, finite wherever tan θ is. Coefficients may be
+    arrays (one design per element).
     """
     t = np.tan(theta)
-    centrifugal = (
-        inertia_A(d) * np.sin(theta) * np.cos(theta)
-        - centrifugal_B(d) * np.sin(theta)
-        - follower_inertia_0(d) * (t + t**3)
-    )
-    return omega**2 * centrifugal + d.k * (theta - d.theta_bar) - d.moment
+    return (A * np.cos(theta) - Bd) * np.sin(theta) - P0 * (t + t**3)
+
+
+def centrifugal_G_slope(theta, A, Bd, P0):
+    """dG/dθ = A cos 2θ − (B + δJ3) cos θ − MP0 sec²θ (1 + 3 tan²θ)."""
+    t = np.tan(theta)
+    return A * np.cos(2.0 * theta) - Bd * np.cos(theta) - P0 * (1.0 + t * t) * (1.0 + 3.0 * t * t)
+
+
+def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
+    """θ'' of eq. 10 from its coefficients (arrays allowed: one design per element).
+
+    M2(θ) θ'' = −6 MP(θ) tan θ θ'² − ω² G(θ) − k (θ − θ̄) + M − c θ'.
+    """
+    if np.isscalar(P0) and P0 == 0.0:  # eq. 11: no followers, no tan terms (the batch hot path)
+        f = omega**2 * (A * np.cos(theta) - Bd) * np.sin(theta) + k * (theta - theta_bar) - M
+        return -(f + c * theta_dot) / A
+    sec4 = 1.0 / np.cos(theta) ** 4
+    gyro = 6.0 * P0 * sec4 * np.tan(theta) * theta_dot**2
+    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + k * (theta - theta_bar) - M
+    return -(gyro + f + c * theta_dot) / (A + 3.0 * P0 * sec4)
+
+
+def static_moment(theta, omega, d: Design):
+    """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10)."""
+    G = centrifugal_G(theta, inertia_A(d), centrifugal_B(d), follower_inertia_0(d))
+    return omega**2 * G + d.k * (theta - d.theta_bar) - d.moment
 
 
 def acceleration(theta, theta_dot, omega, d: Design):
     """θ'' from eq. 10 (eq. 11 when the design has no followers)."""
-    gyro = 6.0 * follower_inertia(theta, d) * np.tan(theta) * theta_dot**2
-    return -(gyro + static_moment(theta, omega, d) + d.c * theta_dot) / inertia_M2(theta, d)
+    return acceleration_terms(
+        theta, theta_dot, omega, inertia_A(d), centrifugal_B(d), follower_inertia_0(d),
+        d.c, d.k, d.theta_bar, d.moment,
+    )
