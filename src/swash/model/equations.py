@@ -57,14 +57,20 @@ def centrifugal_G(theta, A, Bd, P0):
     Uses sec⁴θ cos θ sin θ = tan θ + tan³θ, finite wherever tan θ is. Coefficients may be
     arrays (one design per element).
     """
+    base = (A * np.cos(theta) - Bd) * np.sin(theta)
+    if np.isscalar(P0) and P0 == 0.0:
+        return base
     t = np.tan(theta)
-    return (A * np.cos(theta) - Bd) * np.sin(theta) - P0 * (t + t**3)
+    return base - P0 * (t + t**3)
 
 
 def centrifugal_G_slope(theta, A, Bd, P0):
     """dG/dθ = A cos 2θ − (B + δJ3) cos θ − MP0 sec²θ (1 + 3 tan²θ)."""
+    base = A * np.cos(2.0 * theta) - Bd * np.cos(theta)
+    if np.isscalar(P0) and P0 == 0.0:
+        return base
     t = np.tan(theta)
-    return A * np.cos(2.0 * theta) - Bd * np.cos(theta) - P0 * (1.0 + t * t) * (1.0 + 3.0 * t * t)
+    return base - P0 * (1.0 + t * t) * (1.0 + 3.0 * t * t)
 
 
 def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
