@@ -334,11 +334,14 @@ class CheckError(ValueError):
     """A design that the check cannot judge (no bias spring)."""
 
 
+NO_SPRING = "`k` must be positive for check: without a bias spring the operating angle is not set by it"
+
+
 def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
     """The envelope check of each design (vectorised; see module doc). Needs k > 0."""
     for dsg in designs:
         if not dsg.k > 0:
-            raise CheckError("`k` must be positive for check: without a bias spring the operating angle is not set by it")
+            raise CheckError(NO_SPRING)
     res = check_arrays(DesignArrays.of(designs), env)
     out = []
     for i in range(len(designs)):
@@ -386,3 +389,81 @@ def resolve_envelope(operating, omega: tuple[float, float] | None, theta: tuple[
     if not (-math.pi / 2 < t_lo < t_hi < math.pi / 2):
         raise CheckError(f"the angle window must lie inside ±90 deg with theta_min < theta_max; got {t_lo}:{t_hi} rad")
     return Envelope(w_lo, w_hi, t_lo, t_hi, sources)
+
+
+SUGGEST_SUBDIVISIONS = 32
+SUGGEST_ROUNDS = 7
+"""Boundary refinement: each round splits the bracket into 32 (32⁷ ≈ 3e10)."""
+
+
+@dataclass(frozen=True)
+class Suggestion:
+    """A changed design that passes the envelope: ``field`` set to ``value``."""
+
+    field: str
+    value: float
+    design: Design
+    result: CheckResult
+
+
+def _passes(designs: list[Design], env: Envelope) -> np.ndarray:
+    return check_arrays(DesignArrays.of(designs), env)["passed"].astype(bool)
+
+
+def _refine(make, env: Envelope, fail_at: float, pass_at: float) -> float:
+    """The boundary between a failing and a passing value, to ~1e-10 of the bracket: returns a passing value."""
+    for _ in range(SUGGEST_ROUNDS):
+        xs = np.linspace(fail_at, pass_at, SUGGEST_SUBDIVISIONS + 1)
+        ok = _passes([make(x) for x in xs], env)
+        first = int(np.argmax(ok))  # ok[-1] is the passing end
+        fail_at, pass_at = xs[max(first - 1, 0)], xs[first]
+        if first == 0:
+            break
+    return float(pass_at)
+
+
+def _nearest_passing(make, env: Envelope, current: float, grid: np.ndarray) -> float | None:
+    ok = _passes([make(x) for x in grid], env)
+    if not ok.any():
+        return None
+    cands = []
+    idx = np.flatnonzero(ok)
+    for i in idx:
+        # boundary between grid[i] (passing) and its failing neighbour towards the current value
+        j = i - 1 if grid[i] > current else i + 1
+        if 0 <= j < len(grid) and not ok[j]:
+            cands.append(_refine(make, env, grid[j], grid[i]))
+        elif (grid[i] - current) * (grid[j if 0 <= j < len(grid) else i] - current) <= 0:
+            cands.append(float(grid[i]))
+    if not cands:
+        return None
+    return min(cands, key=lambda x: abs(x - current))
+
+
+def suggest(design: Design, env: Envelope) -> dict[str, Suggestion | None]:
+    """For a failing design: the smallest spring k, the nearest λ and the nearest θ̄ that pass."""
+    out: dict[str, Suggestion | None] = {}
+
+    def done(field: str, value: float | None, make) -> None:
+        if value is None:
+            out[field] = None
+            return
+        d = make(value)
+        out[field] = Suggestion(field, value, d, check([d], env)[0])
+
+    k_make = lambda k: design.with_values(k=float(k))  # noqa: E731
+    ks = design.k * np.geomspace(1.0, 1e4, 80)
+    ok = _passes([k_make(k) for k in ks], env)
+    if ok.any():
+        i = int(np.argmax(ok))
+        done("k", _refine(k_make, env, ks[i - 1], ks[i]) if i > 0 else float(ks[0]), k_make)
+    else:
+        done("k", None, k_make)
+
+    lam_make = lambda lam: design.with_values(**{"lambda": float(lam)})  # noqa: E731
+    done("lambda", _nearest_passing(lam_make, env, design.lam, design.lam * np.geomspace(0.25, 4.0, 241)), lam_make)
+
+    tb_make = lambda tb: design.with_values(theta_bar=float(tb))  # noqa: E731
+    grid = np.linspace(-math.radians(89.0), math.radians(89.0), 357)
+    done("theta_bar", _nearest_passing(tb_make, env, design.theta_bar, grid), tb_make)
+    return out

@@ -601,6 +601,126 @@ def show_simulation(rows: list[dict], t_end: float, note: str, profile) -> None:
         out.print(f"({len(rows) - 40} more runs in --json)", markup=False)
 
 
+RangeOpt = Annotated[Optional[str], typer.Option(help="range START:STOP with units", show_default=False)]
+
+
+def envelope_options(omega: str | None, theta: str | None):
+    from .units import parse_span
+
+    w = option_value("--omega", parse_span, omega, "angular_speed", step=False) if omega else None
+    t = option_value("--theta", parse_span, theta, "angle", step=False) if theta else None
+    return w, t
+
+
+def failure_text(r: dict) -> str:
+    rpm = lambda w: f"{w * 30 / math.pi:.6g} rpm"  # noqa: E731
+    if r["passed"]:
+        return "-"
+    if r["reason"] == "fold":
+        return f"fold at {rpm(r['fail_speed'])} (θ = {math.degrees(r['fail_theta']):.4g}°): the plate jumps"
+    if r["reason"] == "loses_stability":
+        return f"loses stability at {rpm(r['fail_speed'])} (branch point at θ = {math.degrees(r['fail_theta']):.4g}°)"
+    if r["reason"] == "leaves_window":
+        return f"leaves the window at {rpm(r['fail_speed'])} (θ = {math.degrees(r['fail_theta']):.4g}°)"
+    return f"outside the window at {rpm(r['fail_speed'])} (θ = {math.degrees(r['fail_theta']):.4g}°)"
+
+
+@app.command()
+@guarded
+def check(
+    ctx: typer.Context,
+    specs: SpecArgs = None,
+    omega: Annotated[Optional[str], typer.Option("--omega", help="speed range LO:HI, e.g. 0rpm:1500rpm", show_default=False)] = None,
+    theta: Annotated[Optional[str], typer.Option("--theta", help="angle window LO:HI, e.g. 0deg:30deg", show_default=False)] = None,
+    suggest: Annotated[bool, typer.Option("--suggest", help="for failing designs: the smallest k, nearest λ and θ̄ that pass")] = False,
+    out_dir: OutOpt = Path("swash-out"),
+    json_out: JsonOpt = False,
+) -> None:
+    """Does the operating equilibrium hold across the envelope? Exit 0 all pass, 1 any fails (for CI)."""
+    from .check import NO_SPRING, CheckError, resolve_envelope
+    from .check import check as run_check
+    from .check import suggest as find_suggestions
+    from .spec import design_to_dict, dump_spec
+
+    w_span, t_span = envelope_options(omega, theta)
+    paths = spec_paths(ctx, specs)
+    loaded = load_all(paths)
+    envs, problems = [], []
+    for path, spec in zip(paths, loaded):
+        try:
+            envs.append(resolve_envelope(spec.operating, w_span, t_span))
+            if not spec.k > 0:
+                raise CheckError(NO_SPRING)
+        except CheckError as exc:
+            problems.append(f"{label(path)}: {exc}")
+    if problems:
+        raise SpecError(problems)
+    results = [None] * len(paths)
+    for env in dict.fromkeys(envs):  # one vectorised check per distinct envelope
+        idx = [i for i, e in enumerate(envs) if e == env]
+        for i, res in zip(idx, run_check([loaded[i].to_design() for i in idx], env)):
+            results[i] = res
+    rows = []
+    for path, spec, env, res in zip(paths, loaded, envs, results):
+        env_dict = {"omega_min": env.omega_min, "omega_max": env.omega_max, "theta_min": env.theta_min,
+                    "theta_max": env.theta_max, "source": env.source}
+        rows.append((path, spec, env, {"file": label(path), "name": spec.name, "envelope": env_dict} | res.as_dict()))
+    if suggest:
+        for path, spec, env, row in rows:
+            if row["passed"]:
+                continue
+            stem = "stdin" if path == STDIN else Path(path).stem
+            found = find_suggestions(spec.to_design(), env)
+            row["suggestions"] = {}
+            for field_name, sug in found.items():
+                if sug is None:
+                    row["suggestions"][field_name] = None
+                    continue
+                target = out_dir / f"{stem}_{field_name}.toml"
+                name = f"{spec.name or stem} ({field_name} = {sug.value:.6g})"
+                write_text_atomic(target, dump_spec(design_to_dict(sug.design, name, spec), ".toml"))
+                row["suggestions"][field_name] = {"value": sug.value, "passes": sug.result.passed, "spec": str(target)}
+    results = [row for *_, row in rows]
+    if json_out:
+        print(to_json(results))
+    else:
+        show_check(results)
+    if not all(r["passed"] for r in results):
+        raise typer.Exit(EXIT_FAIL)
+
+
+def show_check(results: list[dict]) -> None:
+    rpm = lambda w: "-" if w is None else f"{w * 30 / math.pi:.6g}"  # noqa: E731
+    deg = lambda t: "-" if t is None else f"{math.degrees(t):.4g}"  # noqa: E731
+    envs = {(r["envelope"]["omega_min"], r["envelope"]["omega_max"], r["envelope"]["theta_min"],
+             r["envelope"]["theta_max"], r["envelope"]["source"]) for r in results}
+    if len(envs) == 1:
+        (w0, w1, t0, t1, src), = envs
+        title = f"Envelope check: {rpm(w0)}-{rpm(w1)} rpm, θ {deg(t0)}°-{deg(t1)}° ({src})"
+    else:
+        title = "Envelope check (envelopes differ per spec: see --json)"
+    table = Table(title=title)
+    for col in ("spec", "verdict", "first failure", "θ at ω_min [deg]", "θ at ω_max [deg]", "margin to fold [rpm]",
+                "min f'(θ*) [N·m/rad]", "returns at [rpm]"):
+        table.add_column(col.replace("[", "\\["), justify="left" if col in ("spec", "verdict", "first failure") else "right")
+    for r in results:
+        margin = "-" if r["margin"] is None else f"{r['margin'] * 30 / math.pi:+.6g}"
+        table.add_row(
+            r["name"] or r["file"], "[green]PASS[/]" if r["passed"] else "[red]FAIL[/]", failure_text(r),
+            deg(r["theta_at_min"]), deg(r["theta_at_max"]), margin,
+            "-" if r["min_stiffness"] is None else f"{r['min_stiffness']:.4g}", rpm(r["return_speed"]),
+        )
+    out.print(table)
+    for r in results:
+        for field_name, sug in (r.get("suggestions") or {}).items():
+            what = {"k": "smallest spring k", "lambda": "nearest λ", "theta_bar": "nearest θ̄"}[field_name]
+            if sug is None:
+                out.print(f"{r['name'] or r['file']}: no {what} in the searched range passes", markup=False)
+            else:
+                value = f"{math.degrees(sug['value']):.6g} deg" if field_name == "theta_bar" else f"{sug['value']:.6g}"
+                out.print(f"{r['name'] or r['file']}: {what} that passes: {value} -> {sug['spec']}", markup=False)
+
+
 @app.command()
 def schema() -> None:
     """Print the JSON Schema of spec files (for editors)."""

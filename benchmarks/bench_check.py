@@ -1,0 +1,54 @@
+"""`swash check` over 10,000 designs: one vectorised call against a Python loop of single checks.
+
+Designs: the paper's Table 1 compressor with λ, δ and k spread (about half of them fail).
+Goal: at least 50x faster, with identical verdicts.
+Run: python benchmarks/bench_check.py
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from swash.check import check, resolve_envelope
+from swash.spec import load_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+N = 10_000
+GOAL = 50.0
+
+
+def main() -> None:
+    spec = load_spec(ROOT / "configs" / "table1_delta0.toml")
+    base = spec.to_design()
+    env = resolve_envelope(spec.operating, None, (0.0, math.radians(60)))
+    rng = np.random.default_rng(2026)
+    designs = [
+        base.with_values(**{"lambda": lam}, delta=int(dl), k=k)
+        for lam, dl, k in zip(rng.uniform(0.8, 1.3, N), rng.integers(0, 2, N), rng.uniform(0.5, 4.0, N))
+    ]
+    check(designs[:100], env)  # warm up
+
+    t0 = time.perf_counter()
+    together = check(designs, env)
+    t_vec = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    alone = [check([d], env)[0] for d in designs]
+    t_loop = time.perf_counter() - t0
+
+    same = together == alone
+    print(f"{N} designs, envelope 0-1500 rpm, 0-60 deg: {sum(r.passed for r in together)} pass")
+    print(f"vectorised check: {t_vec:.2f} s ({t_vec / N * 1e6:.0f} us per design)")
+    print(f"Python loop of single-design checks: {t_loop:.1f} s")
+    print(f"identical results: {same}")
+    print(f"speedup: {t_loop / t_vec:.0f}x (goal >= {GOAL:g}x)")
+    if not same:
+        raise SystemExit(1)
+
+
+if __name__ == "__main__":
+    main()
