@@ -30,6 +30,12 @@ def median_time(cmd: list[str]) -> float:
 
 
 def main() -> None:
+    import compileall
+
+    import swash as package
+
+    # as `pip install` does: byte-compile the package, so an editable checkout is measured fairly
+    compileall.compile_dir(Path(package.__file__).parent, quiet=1)
     swash = shutil.which("swash") or str(Path(sys.executable).with_name("swash"))
     base = median_time([sys.executable, "-c", BASELINE])
     dal = median_time([swash, "dal", str(SPEC)])

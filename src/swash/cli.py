@@ -25,8 +25,8 @@ app = typer.Typer(
 )
 WIDE = 160
 """Table width when the output is not a terminal (logs, CI), so columns are not folded."""
-out = Console(highlight=False, width=None if sys.stdout.isatty() else WIDE)
-err = Console(stderr=True, highlight=False, width=None if sys.stderr.isatty() else WIDE)
+out = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else WIDE)
+err = Console(stderr=True, highlight=False, emoji=False, width=None if sys.stderr.isatty() else WIDE)
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 
