@@ -175,11 +175,12 @@ def test_converted_twin_has_the_same_omega_diagram():
     assert inertia_A(twin) != pytest.approx(inertia_A(d))
 
 
-@pytest.mark.parametrize("param", ["k", "theta_bar", "rho", "mG", "l", "r", "moment"])
-def test_linear_parameters_follow_closed_form(param):
-    """ω², k, θ̄, m_G and ρ enter f linearly: p along the curve is a closed form of θ."""
-    d = table1(1.0, 1, moment=0.05)
-    diagram = bifurcate(d, param, omega=400 * RPM)
+@pytest.mark.parametrize("param", ["omega", "lambda", "k", "theta_bar", "rho", "mG", "l", "r", "moment", "mP"])
+def test_parameters_follow_closed_form(param):
+    """ω², k, θ̄, m_G and ρ enter f linearly and λ quadratically: p along the curve is a
+    closed form of θ (a root of a quadratic at most)."""
+    d = table1(1.0, 1, moment=0.05, n=7, mP=0.02)
+    diagram = bifurcate(d, param, omega=None if param == "omega" else 400 * RPM)
     f = EquilibriumProblem.for_design(d, 400 * RPM, param)
     checked = 0
     for b in diagram.branches:
