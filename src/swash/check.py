@@ -359,6 +359,16 @@ def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
     return out
 
 
+def _bounds(option, operating, name: str, default: tuple[float, float]):
+    """One pair of bounds: the option's, else the spec table's (each end falling back), else the default."""
+    if option is not None:
+        return tuple(option), "options"
+    lo, hi = (getattr(operating, f"{name}_{end}", None) for end in ("min", "max"))
+    if lo is None and hi is None:
+        return default, "default"
+    return (default[0] if lo is None else lo, default[1] if hi is None else hi), "spec"
+
+
 def resolve_envelope(operating, omega: tuple[float, float] | None, theta: tuple[float, float] | None) -> Envelope:
     """The envelope from the options, else the spec's [operating] table, else the defaults.
 
@@ -366,23 +376,8 @@ def resolve_envelope(operating, omega: tuple[float, float] | None, theta: tuple[
     these that gives it, and ``source`` says which were used.
     """
     w_lo, w_hi, t_lo, t_hi = DEFAULT_ENVELOPE
-    sources = []
-    if omega is not None:
-        (w_lo, w_hi), src_w = omega, "options"
-    elif operating is not None and (operating.omega_min is not None or operating.omega_max is not None):
-        w_lo = operating.omega_min if operating.omega_min is not None else w_lo
-        w_hi = operating.omega_max if operating.omega_max is not None else w_hi
-        src_w = "spec"
-    else:
-        src_w = "default"
-    if theta is not None:
-        (t_lo, t_hi), src_t = theta, "options"
-    elif operating is not None and (operating.theta_min is not None or operating.theta_max is not None):
-        t_lo = operating.theta_min if operating.theta_min is not None else t_lo
-        t_hi = operating.theta_max if operating.theta_max is not None else t_hi
-        src_t = "spec"
-    else:
-        src_t = "default"
+    (w_lo, w_hi), src_w = _bounds(omega, operating, "omega", (w_lo, w_hi))
+    (t_lo, t_hi), src_t = _bounds(theta, operating, "theta", (t_lo, t_hi))
     sources = f"omega: {src_w}, theta: {src_t}"
     if not (0.0 <= w_lo < w_hi and math.isfinite(w_hi)):
         raise CheckError(f"the speed range must satisfy 0 <= omega_min < omega_max; got {w_lo}:{w_hi} rad/s")
