@@ -16,6 +16,7 @@ from .cli_support import (
     OutOpt,
     SpecArgs,
     UsageError,
+    envelope_options,
     err,
     guarded,
     label,
@@ -517,17 +518,6 @@ def show_simulation(rows: list[dict], t_end: float, note: str, profile) -> None:
         out.print(f"({len(rows) - 40} more runs in --json)", markup=False)
 
 
-RangeOpt = Annotated[Optional[str], typer.Option(help="range START:STOP with units", show_default=False)]
-
-
-def envelope_options(omega: str | None, theta: str | None):
-    from .units import parse_span
-
-    w = option_value("--omega", parse_span, omega, "angular_speed", step=False) if omega else None
-    t = option_value("--theta", parse_span, theta, "angle", step=False) if theta else None
-    return w, t
-
-
 def failure_text(r: dict) -> str:
     rpm = lambda w: f"{w * 30 / math.pi:.6g} rpm"  # noqa: E731
     if r["passed"]:
@@ -653,3 +643,6 @@ def main() -> None:
 from .cli_tolerance import tolerance  # noqa: E402
 
 app.command()(tolerance)
+from .cli_map import map_command  # noqa: E402
+
+app.command("map")(map_command)

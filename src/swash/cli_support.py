@@ -108,3 +108,12 @@ def with_progress(count: int, work):
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"{count} trajectories", total=1.0)
         return work(lambda fraction: bar.update(task, completed=fraction))
+
+
+def envelope_options(omega: str | None, theta: str | None):
+    """The --omega and --theta ranges of check, map and tolerance (None where not given)."""
+    from .units import parse_span
+
+    w = option_value("--omega", parse_span, omega, "angular_speed", step=False) if omega else None
+    t = option_value("--theta", parse_span, theta, "angle", step=False) if theta else None
+    return w, t

@@ -15,11 +15,11 @@ from .cli_support import (
     OutOpt,
     SpecArgs,
     UsageError,
+    envelope_options,
     err,
     guarded,
     label,
     load_all,
-    option_value,
     out,
     output_paths,
     spec_paths,
@@ -67,7 +67,6 @@ def tolerance(
     from .check import CheckError, resolve_envelope
     from .tolerance import DISTRIBUTIONS, ToleranceError, parse_variations, plot_histogram, write_csv
     from .tolerance import tolerance as run
-    from .units import parse_span
 
     if samples < 1:
         raise UsageError(f"--samples must be at least 1; got {samples}")
@@ -79,8 +78,7 @@ def tolerance(
         raise UsageError("give --workers (local processes) or --scheduler (a Dask cluster), not both")
     if distribution not in DISTRIBUTIONS:
         raise UsageError(f"--distribution must be one of {', '.join(DISTRIBUTIONS)}; got {distribution!r}")
-    w_span = option_value("--omega", parse_span, omega, "angular_speed", step=False) if omega else None
-    t_span = option_value("--theta", parse_span, theta, "angle", step=False) if theta else None
+    w_span, t_span = envelope_options(omega, theta)
     paths = spec_paths(ctx, specs)
     loaded = load_all(paths)
     files = output_paths(out_dir, paths, FILES)

@@ -1,0 +1,65 @@
+"""The PNG of a stability map (matplotlib is imported here only, when a map is drawn)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .plots import DISPLAY, _figure, axis_label, display_value, save_figure
+from .stability_map import StabilityMap
+
+PASS_COLOR, FAIL_COLOR = "#2ca02c", "#d62728"
+SHADE_ALPHA = 0.28
+
+
+def envelope_text(smap: StabilityMap) -> str:
+    """The envelope in display units, as the title states it."""
+    env = smap.envelope
+    speed_axis = "omega" in (smap.x.param, smap.y.param)
+    top = "ω (the axis)" if speed_axis else display_value("omega", env.omega_max)
+    return (f"ω from {display_value('omega', env.omega_min)} to {top}, "
+            f"θ in {math.degrees(env.theta_min):.4g}°..{math.degrees(env.theta_max):.4g}°")
+
+
+def plot_map(smap: StabilityMap, path: str | Path, title: str) -> None:
+    """Pass/fail regions shaded from the grid, fold curves solid, cusps marked, Λδ = 1 dashed."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fx, fy = DISPLAY[smap.x.param][1], DISPLAY[smap.y.param][1]
+    g = smap.grid
+    fig = _figure(figsize=(8.5, 6.5), layout="constrained")
+    ax = fig.add_subplot()
+    ax.pcolormesh(g.x * fx, g.y * fy, g.passed.astype(float), shading="nearest",
+                  cmap=ListedColormap([FAIL_COLOR, PASS_COLOR]), vmin=0.0, vmax=1.0,
+                  alpha=SHADE_ALPHA, rasterized=True, zorder=0)
+    for c in smap.folds.curves:
+        ax.plot(c.x * fx, c.y * fy, color="k", linewidth=1.5, zorder=3)
+    for c in smap.dal_one:
+        ax.plot(c.x * fx, c.y * fy, color="tab:blue", linestyle="--", linewidth=1.4, zorder=3)
+    for cusp in smap.folds.cusps:
+        x, y = cusp.x * fx, cusp.y * fy
+        ax.plot([x], [y], marker="^", color="tab:purple", markersize=8, linestyle="none", zorder=5)
+        ax.annotate(f"cusp, θ = {math.degrees(cusp.theta):.3g}°", (x, y), textcoords="offset points",
+                    xytext=(6, 6), fontsize=8, color="tab:purple")
+    handles = [
+        Patch(color=PASS_COLOR, alpha=SHADE_ALPHA + 0.2, label="passes the envelope check"),
+        Patch(color=FAIL_COLOR, alpha=SHADE_ALPHA + 0.2, label="fails"),
+        Line2D([], [], color="k", linewidth=1.5, label="fold curves (f = f_θ = 0)"),
+    ]
+    if smap.folds.cusps:
+        handles.append(Line2D([], [], color="tab:purple", marker="^", linestyle="none", label="cusp"))
+    if smap.dal_one:
+        handles.append(Line2D([], [], color="tab:blue", linestyle="--", label="Λδ = 1"))
+    ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.85)
+    ax.set_xlim(smap.x.lo * fx, smap.x.hi * fx)
+    ax.set_ylim(smap.y.lo * fy, smap.y.hi * fy)
+    ax.set_xlabel(axis_label(smap.x.param))
+    ax.set_ylabel(axis_label(smap.y.param))
+    ax.grid(True, alpha=0.3)
+    folds_at = "" if smap.folds.omega is None else f"; folds at ω = {display_value('omega', smap.folds.omega)}"
+    ax.set_title(f"{title}: stability map in ({DISPLAY[smap.x.param][0]}, {DISPLAY[smap.y.param][0]})\n"
+                 f"envelope {envelope_text(smap)}{folds_at}", fontsize=10)
+    save_figure(fig, path)
+
