@@ -278,6 +278,17 @@ def test_simulate_followers_add_displacement_and_grid_adds_theta0(tmp_path):
     assert (tmp_path / "table1_delta0_trajectory.png").exists()
 
 
+def test_simulate_ramp_without_duration_lasts_the_whole_run(tmp_path):
+    result = run("simulate", DELTA0, "--omega", "0rpm:600rpm", "--out", str(tmp_path), "--json")
+    assert result.exit_code == 0, result.stderr
+    (row,) = json.loads(result.stdout)
+    assert "whole run" in row["t_end_source"]
+    lines = (tmp_path / "trajectory.csv").read_text().splitlines()
+    omega = [float(line.split(",")[3]) for line in lines[1:]]
+    assert omega[-1] == pytest.approx(600 * 3.141592653589793 / 30, rel=1e-12)
+    assert omega[len(omega) // 2] == pytest.approx(omega[-1] / 2, rel=1e-3)
+
+
 def test_simulate_profile_file(tmp_path):
     profile = tmp_path / "drive.csv"
     profile.write_text("t,rpm\n0,0\n0.5,600\n1.0,300\n")
@@ -300,7 +311,7 @@ def test_simulate_model_limit_exits_1(tmp_path):
     [
         ([], "--omega"),
         (["--omega", "3 kg"], "--omega"),
-        (["--omega", "0rpm:10rpm"], "--ramp-time"),
+        (["--omega", "-5rpm:10rpm"], "--omega"),
         (["--omega", "100rpm", "--t-end", "-1"], "--t-end"),
         (["--omega", "100rpm", "--theta0", "1:2"], "--theta0"),
         (["--omega", "100rpm", "--samples", "1"], "--samples"),

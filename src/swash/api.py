@@ -89,7 +89,7 @@ def bifurcate(design: Spec | Design, param: str, param_range=None, theta_range=N
 
 def simulate(designs, omega=None, ramp_time: float | None = None, t_end: float | None = None, **options):
     """Time simulations (see `swash simulate`): ``omega`` a speed ("3000rpm") or a ramp ("0rpm:6000rpm")."""
-    from .simulation import SpeedProfile
+    from .simulation import SpeedProfile, whole_run_ramp
     from .simulation import simulate as run
 
     items = designs if isinstance(designs, (list, tuple)) else [designs]
@@ -97,7 +97,12 @@ def simulate(designs, omega=None, ramp_time: float | None = None, t_end: float |
         profile = omega
     elif isinstance(omega, str) and ":" in omega:
         w0, w1 = _span(omega, "angular_speed")
-        profile = SpeedProfile.ramp(w0, w1, ramp_time if ramp_time is not None else t_end)
+        duration = ramp_time if ramp_time is not None else t_end
+        if duration is None:
+            profile = whole_run_ramp([as_design(s) for s in items], w0, w1, options.get("theta0") or [None])
+            t_end = profile.end
+        else:
+            profile = SpeedProfile.ramp(w0, w1, duration)
     else:
         profile = SpeedProfile.constant(_quantity(omega, "angular_speed"))
     if "stops" not in options:

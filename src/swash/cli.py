@@ -323,6 +323,7 @@ def read_speed_profile(path: Path):
 
 
 def speed_profile(omega: str | None, ramp_time: float | None, profile: Path | None, t_end: float | None):
+    """ω(t) from the options; a ramp with neither --ramp-time nor --t-end comes back as its two speeds."""
     from .simulation import SpeedProfile
     from .units import parse_span, to_si
 
@@ -336,7 +337,7 @@ def speed_profile(omega: str | None, ramp_time: float | None, profile: Path | No
             raise UsageError(f"--omega: speeds must be >= 0; got {omega!r}")
         duration = ramp_time if ramp_time is not None else t_end
         if duration is None:
-            raise UsageError("--omega with a ramp needs --ramp-time or --t-end (the ramp then lasts the whole run)")
+            return (w0, w1)  # a ramp over the whole run, whose length the designs set
         return SpeedProfile.ramp(w0, w1, duration)
     w = option_value("--omega", to_si, omega, "angular_speed")
     if w < 0:
@@ -443,9 +444,13 @@ def simulate(
                     raise UsageError(f"{label(path)}: the initial angle {math.degrees(a):g} deg lies outside the stops")
     files = output_paths(out_dir, paths, ["trajectory.csv", "trajectory.png"])
 
-    from .simulation import default_t_end
+    from .simulation import default_t_end, whole_run_ramp
 
     note = "given (--t-end)" if t_end is not None else "default: the profile's end plus five 2 % settling times"
+    if isinstance(profile, tuple):
+        profile = whole_run_ramp(designs, *profile, angles or [None])
+        t_end = profile.end
+        note = "default: a ramp over the whole run, four settling allowances at the final speed"
     if t_end is None:
         t_end = max(default_t_end(d, profile, a) for d in designs for a in (angles or [d.theta_bar]))
     count = len(designs) * (len(angles) if angles else 1)
@@ -584,7 +589,9 @@ def check(
                     continue
                 target = out_dir / f"{stem}_{field_name}.toml"
                 name = f"{spec.name or stem} ({field_name} = {sug.value:.6g})"
-                write_text_atomic(target, dump_spec(design_to_dict(sug.design, name, spec), ".toml"))
+                data = design_to_dict(sug.design, name, spec)
+                data["operating"] = {key: row["envelope"][key] for key in ("omega_min", "omega_max", "theta_min", "theta_max")}
+                write_text_atomic(target, dump_spec(data, ".toml"))
                 row["suggestions"][field_name] = {"value": sug.value, "passes": sug.result.passed, "spec": str(target)}
     results = [row for *_, row in rows]
     if json_out:
@@ -625,11 +632,14 @@ def show_check(results: list[dict]) -> None:
             else:
                 value = f"{math.degrees(sug['value']):.6g} deg" if field_name == "theta_bar" else f"{sug['value']:.6g}"
                 out.print(f"{r['name'] or r['file']}: {what} that passes: {value} -> {sug['spec']}", markup=False)
+    if any(r.get("suggestions") for r in results):
+        out.print("note: each suggestion sits on the pass/fail boundary of this envelope (it passes with no margin); "
+                  "the written specs carry the envelope; add a margin for tolerances (see `swash tolerance`)", markup=False)
 
 
 @app.command()
-def schema() -> None:
-    """Print the JSON Schema of spec files (for editors)."""
+def schema(json_out: JsonOpt = False) -> None:
+    """Print the JSON Schema of spec files (for editors; it is JSON with or without --json)."""
     from .spec import json_schema
 
     print(to_json(json_schema()))

@@ -37,6 +37,9 @@ def guarded(command):
                 err.print(f"error: {line}", markup=False)
         except (UsageError, QuantityError) as exc:
             err.print(f"error: {exc}", markup=False)
+        except OSError as exc:  # an output that cannot be written: a path in the way, no permission, a full disk
+            where = f" {exc.filename}" if exc.filename else ""
+            err.print(f"error: cannot write{where}: {exc.strerror or exc}", markup=False)
         raise typer.Exit(EXIT_USAGE)
 
     return run

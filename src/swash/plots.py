@@ -77,19 +77,24 @@ def plot_bifurcation(diagram: BifurcationDiagram, path: str | Path, title: str) 
         ax.plot([x], [y], marker=marker, color=color, markersize=7, linestyle="none", zorder=5)
         above = i % 2 == 0  # alternate so that labels of nearby points do not overlap
         ax.annotate(f"{word}\n{display_value(name, sp.param)}, {y:.3g}°", (x, y), textcoords="offset points",
-                    xytext=(6, 8 if above else -26), fontsize=8, color=color)
+                    xytext=(8, 14 if above else -32), fontsize=8, color=color,
+                    bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
     from matplotlib.lines import Line2D
 
+    kinds = {s.type for s in diagram.special_points}
     handles = [
         Line2D([], [], color="tab:blue", linestyle="-", label="stable"),
         Line2D([], [], color="tab:red", linestyle="--", label="unstable"),
-        Line2D([], [], color="k", marker="o", linestyle="none", label="fold (saddle-node)"),
-        Line2D([], [], color="tab:green", marker="s", linestyle="none", label="branch point"),
     ]
+    if "fold" in kinds:
+        handles.append(Line2D([], [], color="k", marker="o", linestyle="none", label="fold (saddle-node)"))
+    if "branch_point" in kinds:
+        handles.append(Line2D([], [], color="tab:green", marker="s", linestyle="none", label="branch point"))
     from matplotlib.patches import Patch
 
     handles.append(Patch(color="0.9", label="practical range 0-30°"))
-    ax.legend(handles=handles, fontsize=8, loc="best")
+    # below the axes, so that it hides no branch (those on the window's edge included)
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=len(handles), frameon=False)
     ax.set_xlim(diagram.param_range[0] * factor, diagram.param_range[1] * factor)
     lo, hi = (math.degrees(t) for t in diagram.theta_range)
     margin = 0.03 * (hi - lo)  # so that branches on the window's edge (θ = ±180°) show
@@ -137,8 +142,20 @@ def plot_trajectories(runs, path: str | Path, title: str) -> None:
         ax_t.plot(run.t, np.degrees(run.theta), color=color, linewidth=width)
         ax_p.plot(np.degrees(run.theta), np.degrees(run.theta_dot), color=color, linewidth=width)
         ax_p.plot([math.degrees(run.theta[0])], [math.degrees(run.theta_dot[0])], "o", color=color, markersize=3)
+    if many:
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import Normalize
+
+        starts = [math.degrees(r.theta0) for r in runs]
+        bar = fig.colorbar(ScalarMappable(Normalize(min(starts), max(starts)), cmap), ax=ax_p, shrink=0.6)
+        bar.set_label("θ(0) [deg]")
     first = runs[0]
     ax_t.axhline(math.degrees(first.design.theta_bar), color="0.4", linestyle=":", label="θ̄ (spring neutral angle)")
+    if first.stops is not None:
+        for j, s in enumerate(v for v in first.stops if math.isfinite(v)):
+            ax_t.axhline(math.degrees(s), color="k", linestyle="-", linewidth=2.0, alpha=0.6,
+                         label="stroke stop" if j == 0 else None)
+            ax_p.axvline(math.degrees(s), color="k", linewidth=2.0, alpha=0.6)
     finals = sorted({round(r.summary.equilibrium, 12) for r in runs if r.summary.equilibrium is not None})
     for j, eq in enumerate(finals):
         ax_t.axhline(math.degrees(eq), color="tab:green", linestyle="--", linewidth=1.0,

@@ -123,6 +123,7 @@ class Trajectory:
     summary: Summary
     impacts: list = field(default_factory=list)
     sticking: list = field(default_factory=list)
+    stops: tuple[float, float] | None = None
 
     @property
     def displacement(self) -> np.ndarray | None:
@@ -173,6 +174,21 @@ def _newton(d: Design, omega: float, x: float, lo: float = -math.inf, hi: float 
             return float(x_new)
         x = x_new
     return float(x) if abs(_moment(x, omega, d)) < 1e-10 * (1.0 + abs(d.k)) else None
+
+
+def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np.ndarray:
+    """Where the plate can come to rest: stable equilibria between the stops, and a stop
+    itself where the net moment presses the plate onto it."""
+    roots = stable_equilibria(d, omega)
+    if stop is None:
+        return roots
+    lo, hi = stop
+    inside = [r for r in roots if lo <= r <= hi]
+    if math.isfinite(lo) and _moment(lo, omega, d) > 0:  # θ'' < 0 at rest on the lower stop
+        inside.append(lo)
+    if math.isfinite(hi) and _moment(hi, omega, d) < 0:
+        inside.append(hi)
+    return np.array(sorted(inside))
 
 
 def nearest_stable(d: Design, omega: float, theta: float) -> float | None:
@@ -231,13 +247,13 @@ class EquilibriumCache:
         self._roots: dict = {}
         self._tracks: dict = {}
 
-    def roots(self, key: int, d: Design, omega: float) -> np.ndarray:
-        if (key, omega) not in self._roots:
-            self._roots[key, omega] = stable_equilibria(d, omega)
-        return self._roots[key, omega]
+    def roots(self, key: int, d: Design, omega: float, stop=None) -> np.ndarray:
+        if (key, omega, stop) not in self._roots:
+            self._roots[key, omega, stop] = rest_points(d, omega, stop)
+        return self._roots[key, omega, stop]
 
-    def nearest(self, key: int, d: Design, omega: float, theta: float) -> float | None:
-        r = self.roots(key, d, omega)
+    def nearest(self, key: int, d: Design, omega: float, theta: float, stop=None) -> float | None:
+        r = self.roots(key, d, omega, stop)
         return None if not len(r) else float(r[np.argmin(np.abs(r - theta))])
 
     def track(self, key: int, d: Design, theta0: float, n: int):
@@ -252,9 +268,20 @@ class EquilibriumCache:
         return self._tracks[key, start, n]
 
 
+RAMP_ALLOWANCES = 4.0
+"""A ramp with no duration lasts the whole run: this many settling allowances at its final speed."""
+
+
+def whole_run_ramp(designs: list[Design], omega0: float, omega1: float, thetas: list[float | None]) -> SpeedProfile:
+    """A linear ramp over the whole run when neither its duration nor the end time is given."""
+    final = SpeedProfile.constant(omega1)
+    allowance = max(default_t_end(d, final, d.theta_bar if th is None else th) for d in designs for th in thetas)
+    return SpeedProfile.ramp(omega0, omega1, RAMP_ALLOWANCES * allowance)
+
+
 def summarise(d: Design, key: int, cache: EquilibriumCache, t, theta, omega, theta0: float, status: str,
-              message: str, impacts: int, t_settle_from: float) -> Summary:
-    eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]))
+              message: str, impacts: int, t_settle_from: float, stop=None) -> Summary:
+    eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop)
     tracked, lost_w, lost_t = cache.track(key, d, theta0, len(t))
     overshoot = settling = None
     settled = False
@@ -343,7 +370,10 @@ def simulate(
         message = res.message[r] if res.status[r] != 0 else ""
         if res.status[r] == 1:
             message = f"|θ| reached 89° at t = {res.t_final[r]:.6g} s: sec⁴θ grows without bound, eq. 10 no longer holds"
-        summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end)
+        stop = None if stop_rows is None else (float(stop_rows.lo[r]), float(stop_rows.hi[r]))
+        if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
+            stop = None
+        summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end, stop)
         sticking = sticking_of.get(r, [])
-        out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts, sticking))
+        out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts, sticking, stop))
     return out

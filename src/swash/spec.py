@@ -49,8 +49,15 @@ def Quantity(dimension: str, description: str, **constraints: Any) -> Any:
     """
     si = DIMENSIONS[dimension][1]
     after = [AfterValidator(_within_right_angle)] if dimension == "angle" else []
+    number: dict[str, Any] = {"type": "number"}
+    if "gt" in constraints:
+        number["exclusiveMinimum"] = constraints["gt"]
+    if "ge" in constraints:
+        number["minimum"] = constraints["ge"]
+    if dimension == "angle":
+        number |= {"exclusiveMinimum": -math.pi / 2, "exclusiveMaximum": math.pi / 2}
     schema = {
-        "anyOf": [{"type": "number"}, {"type": "string"}],
+        "anyOf": [number, {"type": "string"}],
         "description": f"{description} [{si}; a number in SI or a string with a unit]",
     }
     return Annotated[
@@ -78,7 +85,7 @@ class _Table(BaseModel):
 class Followers(_Table):
     """Cam followers (pistons) of eq. 10."""
 
-    n: Annotated[int, BeforeValidator(_integer), Field(ge=3, description="number of cam followers (pistons)")]
+    n: Annotated[int, Field(ge=3, description="number of cam followers (pistons)"), BeforeValidator(_integer)]
     mP: Quantity("mass", "mass of one follower", ge=0)
     bore: Quantity("length", "piston bore, for stroke and displacement", gt=0) | None = None
 
@@ -140,7 +147,7 @@ class Sweep(_Table):
                 try:
                     data[key] = parse_span(data[key], dimension, step=False)
                 except QuantityError as exc:
-                    raise ValueError(f"`sweep.{key}`: {exc}") from None
+                    raise ValueError(f"{key}: {exc}") from None
         return data
 
 
@@ -212,7 +219,7 @@ def _describe(error: dict) -> str:
     if kind == "value_error":
         msg = msg.removeprefix("Value error, ")
     elif kind == "literal_error":
-        msg = "must be 0 or 1"
+        msg = f"must be one of {error.get('ctx', {}).get('expected', '')}"
     else:
         msg = msg.replace("Input should be", "must be")
     text = f"`{loc}`: {msg}" if loc != "(top level)" else msg
@@ -243,7 +250,8 @@ def _parse(text: str, label: str, suffix: str) -> dict:
                 except yaml.YAMLError:
                     pass
             if not isinstance(data, dict):
-                raise SpecError([f"{label}: not valid TOML: {exc}"]) from None
+                other = "" if suffix == ".toml" else " (nor YAML)"
+                raise SpecError([f"{label}: not valid TOML{other}: {exc}"]) from None
     if not isinstance(data, dict):
         raise SpecError([f"{label}: expected a table of keys such as `mG = 0.5`, got {type(data).__name__}"])
     return data
