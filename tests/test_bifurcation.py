@@ -9,7 +9,7 @@ import pytest
 from scipy.optimize import brentq
 
 from swash.bifurcation import SweepError, bifurcate
-from swash.model import EquilibriumProblem, convert, inertia_A
+from swash.model import EquilibriumProblem, convert, inertia_A, static_moment
 from swash.spec import load_spec
 
 from support import CONFIGS, TABLE1, table1
@@ -142,18 +142,31 @@ def test_fig7_loses_the_stable_branch_near_zero():
 
 @pytest.mark.parametrize("fig", [2, 3, 4, 5, 6, 7])
 def test_every_point_is_an_equilibrium_with_consistent_stability(fig):
+    """Checked with the model's own f of eq. 11 (not the continuation's problem): |f| at
+    roundoff on every point, and the stability labels agree with a finite-difference slope."""
     diagram = paper(fig)
     d, w = diagram.design, diagram.omega
-    f = EquilibriumProblem.for_design(d, w or 0.0, diagram.param)
+
+    def moment(theta, p):
+        if diagram.param == "omega":
+            return static_moment(theta, p, d)
+        return static_moment(theta, w, d.with_values(**{diagram.param: float(p)}))
+
     for b in diagram.branches:
-        res = np.abs(f.f(b.theta, b.param))
-        scale = np.array([f.scale(float(t), float(p)) for t, p in zip(b.theta, b.param)]) + 1e-300
-        assert np.all(res <= 1e-9 * np.maximum(scale, 1e-3))
-        slope = f.f_x(b.theta, b.param)
-        assert np.array_equal(b.stable, slope > 0)
+        for t, p, st in zip(b.theta, b.param, b.stable):
+            dd = d if diagram.param == "omega" else d.with_values(**{diagram.param: float(p)})
+            ww = p if diagram.param == "omega" else w
+            a = dd.rho + dd.mG * dd.l**2
+            scale = ww**2 * (a + dd.mG * dd.r * dd.l + 2 * dd.rho) + dd.k * (abs(t) + abs(dd.theta_bar))
+            assert abs(moment(t, p)) <= 1e-12 * max(scale, 1e-3)
+            h = 1e-6
+            slope = (moment(t + h, p) - moment(t - h, p)) / (2 * h)
+            if abs(slope) > 1e-5 * max(scale, 1e-3):
+                assert bool(st) == (slope > 0)
     for s in of_type(diagram, "fold"):
-        assert abs(f.f(s.theta, s.param)) < 1e-10 * f.scale(s.theta, s.param)
-        assert abs(f.f_x(s.theta, s.param)) < 1e-8 * max(1.0, abs(f.f_xx(s.theta, s.param)))
+        h = 1e-7
+        assert abs(moment(s.theta, s.param)) < 1e-10
+        assert abs(moment(s.theta + h, s.param) - moment(s.theta - h, s.param)) / (2 * h) < 1e-6
 
 
 def test_edge_branches_when_k_is_zero():

@@ -154,3 +154,20 @@ def test_cli_suggest_writes_ready_specs(tmp_path):
     assert k["passes"] and (tmp_path / "table1_delta1_k.toml").exists()
     again = run("check", k["spec"], "--json")
     assert again.exit_code == 0 and json.loads(again.stdout)[0]["passed"]
+
+
+def test_operating_branch_near_its_pole_at_high_speed():
+    """δ = 0 (Λ0 > 1): θ falls towards 0 as ω → ∞ (a pole of ω²(θ) at θ = 0). The speed where
+    θ crosses a window edge just above 0 is the hand-worked closed form."""
+    from scipy.optimize import brentq
+
+    d = table1(1.0, 0)
+    edge = math.radians(0.3)
+    (r,) = check([d], Envelope(0.0, 10000 * RPM, edge, math.radians(30)))
+    assert not r.passed and r.reason == "leaves_window"
+    assert r.fail_speed == pytest.approx(omega_at(d, edge), rel=1e-10)
+    (r8,) = check([d], Envelope(0.0, 8000 * RPM, edge, math.radians(30)))
+    w = 8000 * RPM
+    a, bd = d.rho + d.mG * d.l**2, d.mG * d.r * d.l
+    theta = brentq(lambda t: w * w * (a * math.cos(t) - bd) * math.sin(t) + d.k * (t - d.theta_bar), 1e-6, 0.3, xtol=1e-16)
+    assert r8.passed and r8.theta_at_max == pytest.approx(theta, rel=1e-10)

@@ -73,6 +73,12 @@ def test_dal_neutral_verdict_is_null(tmp_path):
         (["convert", DELTA0, "--to-delta", "1", "-o", "out.json"], "-o"),
         (["convert", DELTA0], "--to-delta"),
         (["dal", "--frobnicate", DELTA0], "frobnicate"),
+        (["dal", DELTA0, "--lambda", "0.5:inf:0.1"], "finite"),
+        (["convert", DELTA0, "--to-delta", "1", "--target-dal", "inf"], "--target-dal"),
+        (["simulate", DELTA0, "--omega", "inf"], "finite"),
+        (["simulate", DELTA0, "--omega", "100rpm", "--theta0", "0deg:10000deg:0.001deg"], "at most"),
+        (["bifurcate", DELTA0, "--param", "lambda", "--omega", "nan"], "finite"),
+        (["bifurcate", DELTA0, "--param", "lambda", "--omega", "-100rpm"], ">= 0"),
     ],
 )
 def test_bad_usage_exits_2_with_message(args, needle):

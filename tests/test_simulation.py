@@ -116,8 +116,9 @@ def test_damped_run_ends_on_the_equilibrium(delta):
     assert run.summary.equilibrium == pytest.approx(root, abs=1e-12)
 
 
-def test_converted_twin_has_the_same_trajectory():
-    d = table1(1.0, 0)
+@pytest.mark.parametrize("moment", [0.0, 0.05], ids=["no load", "with a moment"])
+def test_converted_twin_has_the_same_trajectory(moment):
+    d = table1(1.0, 0, moment=moment)
     twin = convert(d, 1).design
     profile = SpeedProfile.ramp(0.0, 900 * RPM, 1.0)
     a, b = simulate([d, twin], profile, theta0=[0.1], t_end=1.5)
@@ -214,3 +215,9 @@ def test_stability_labels_agree_with_long_simulations():
             assert settled_back is stable
             checked += 1
     assert checked == 3
+
+
+def test_followers_keep_the_89_degree_limit_with_one_stop():
+    heavy = table1(1.0, 0, n=7, mP=0.06)
+    (run,) = simulate([heavy], SpeedProfile.constant(3000 * RPM), t_end=0.5, stops=[(0.0, math.inf, 0.0)])
+    assert run.summary.status == "model limit" and "89°" in run.summary.message

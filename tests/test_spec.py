@@ -28,6 +28,7 @@ def problems(data: dict) -> list[str]:
         ("20 deg", "angle", math.pi / 9),
         ("3000 rpm", "angular_speed", 100 * math.pi),
         ("50 Hz", "angular_speed", 100 * math.pi),  # revolutions per second, not rad/s
+        ("0.05 kHz", "angular_speed", 100 * math.pi),
         ("2 N*m/rad", "stiffness", 2.0),
         ("0.2 N*m*s/rad", "damping", 0.2),
         ("1.5e-4 kg*m^2", "inertia", 1.5e-4),
@@ -128,3 +129,8 @@ def test_grid_includes_stop_to_rounding():
     assert grid(0.9, 1.1, 0.1) == pytest.approx([0.9, 1.0, 1.1])
     assert grid(0.9, 1.1, 0.1)[-1] == 1.1
     assert grid(0.0, 1.0, 0.3) == pytest.approx([0.0, 0.3, 0.6, 0.9])
+
+
+def test_name_stays_a_string_and_delta_is_no_boolean():
+    assert spec_from_dict(dict(BASE, name="2024")).name == "2024"
+    assert any("`delta`" in m and "boolean" in m for m in problems(dict(BASE, delta=True)))

@@ -107,9 +107,7 @@ def simulate(designs, omega=None, ramp_time: float | None = None, t_end: float |
         profile = SpeedProfile.constant(_quantity(omega, "angular_speed"))
     if "stops" not in options:
         options["stops"] = [
-            (s.stops.theta_min if s.stops.theta_min is not None else float("-inf"),
-             s.stops.theta_max if s.stops.theta_max is not None else float("inf"), s.stops.restitution)
-            if isinstance(s, Spec) and s.stops else None
+            s.stop_limits() if isinstance(s, Spec) else None
             for s in items
         ]
     return run([as_design(s) for s in items], profile, t_end=t_end, **options)

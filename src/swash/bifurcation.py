@@ -14,8 +14,8 @@ import numpy as np
 
 from .model import PARAMETERS, Design, EquilibriumProblem, parameter_value
 from .numerics.continuation import Window, trace_all
+from .units import RPM
 
-RPM = math.pi / 30.0
 DEFAULT_OMEGA_MAX = 1500.0 * RPM
 """ω range without an operating table: 0 to 1,500 rpm."""
 FOLLOWER_THETA_MAX = math.radians(89.9)
@@ -148,6 +148,8 @@ def bifurcate(
     check_param(d, param)
     if param != "omega" and omega is None:
         raise SweepError(f"--omega is needed to sweep {param} (the fixed shaft speed)")
+    if omega is not None and not (omega >= 0 and math.isfinite(omega)):
+        raise SweepError(f"--omega must be a finite speed >= 0; got {omega}")
     p_range = param_range or default_param_range(d, param, omega_max)
     t_range = theta_range or default_theta_range(d)
     check_sweep(d, param, p_range, t_range)

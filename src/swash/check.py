@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import Design, centrifugal_G, centrifugal_G_slope
+from .units import RPM
 
-RPM = math.pi / 30.0
 DEFAULT_ENVELOPE = (0.0, 1500.0 * RPM, 0.0, math.radians(30.0))
 """ω from 0 to 1,500 rpm and θ from 0° to 30°, the paper's practical range."""
 FOLLOWER_THETA_LIMIT = math.radians(89.9)
@@ -188,8 +188,11 @@ def _check_block(D: DesignArrays, env: Envelope) -> dict[str, np.ndarray]:
     with np.errstate(invalid="ignore", divide="ignore"):
         fold_w = np.sqrt((M1 - k1 * (fold_t - tb1)) / centrifugal_G(fold_t, A1, Bd1, P1))
     fold_w = np.where(has_fold, fold_w, np.nan)
+    # the pole, where G changes sign between grid points jp and jp + 1: ω² → ∞ there
+    jp_c = np.clip(jp, 0, GRID - 2)
+    pole_t = _bisect(lambda t: centrifugal_G(t, A1, Bd1, P1), th[rows, jp_c], th[rows, jp_c + 1])
     # how far the monotone part reaches: to the fold, the pole, or the limit
-    reach_t = np.where(has_fold, fold_t, np.where(jp < big, th[rows, np.clip(jp, 0, GRID - 1)], ts[:, 0] + d[:, 0] * span[:, 0]))
+    reach_t = np.where(has_fold, fold_t, np.where(jp < big, pole_t, ts[:, 0] + d[:, 0] * span[:, 0]))
     reach_w = np.where(has_fold, fold_w, np.where(jp < big, np.inf, np.sqrt(np.abs(w2[rows, -1]))))
 
     def theta_at_each(w):

@@ -29,6 +29,11 @@ from .cli_support import (
 )
 from .output import fmt, to_json, write_text_atomic
 from .spec import STDIN, SpecError
+from .units import RPM
+
+MAX_SAMPLES = 1_000_000
+MAX_STORED_SAMPLES = 50_000_000
+"""Output samples of one simulate batch (each run keeps θ and θ' at every sample)."""
 
 app = typer.Typer(
     add_completion=False,
@@ -107,7 +112,7 @@ def convert(
 
     if to_delta not in (0, 1):
         raise UsageError(f"--to-delta must be 0 or 1; got {to_delta}")
-    if target_dal is not None and not target_dal > 0:
+    if target_dal is not None and not (target_dal > 0 and math.isfinite(target_dal)):
         raise UsageError(f"--target-dal must be positive; got {target_dal}")
     if output is not None and output.suffix.lower() not in (".toml", ".yaml", ".yml"):
         raise UsageError(f"-o: the file must end in .toml, .yaml or .yml; got {str(output)!r}")
@@ -319,7 +324,7 @@ def read_speed_profile(path: Path):
     if t[0] > 0:
         t.insert(0, 0.0)
         rpm.insert(0, rpm[0])
-    return SpeedProfile.table(t, [w * math.pi / 30.0 for w in rpm], str(path))
+    return SpeedProfile.table(t, [w * RPM for w in rpm], str(path))
 
 
 def speed_profile(omega: str | None, ramp_time: float | None, profile: Path | None, t_end: float | None):
@@ -421,8 +426,8 @@ def simulate(
         raise UsageError(f"--ramp-time must be positive; got {ramp_time}")
     if not (0 < rtol < 1) or not (atol > 0):
         raise UsageError(f"--rtol must lie in (0, 1) and --atol be positive; got {rtol}, {atol}")
-    if samples < 2:
-        raise UsageError(f"--samples must be at least 2; got {samples}")
+    if not 2 <= samples <= MAX_SAMPLES:
+        raise UsageError(f"--samples must be from 2 to {MAX_SAMPLES}; got {samples}")
     if not math.isfinite(theta_dot0):
         raise UsageError(f"--theta-dot0 must be finite; got {theta_dot0}")
     profile = speed_profile(omega, ramp_time, omega_profile, t_end)
@@ -434,9 +439,7 @@ def simulate(
         for a in angles or [d.theta_bar]:
             if d.has_followers and abs(a) >= math.radians(89.0):
                 raise UsageError(f"{label(path)}: --theta0 must lie within ±89 deg with followers; got {math.degrees(a):g} deg")
-    stops = [(sp.stops.theta_min if sp.stops.theta_min is not None else -math.inf,
-              sp.stops.theta_max if sp.stops.theta_max is not None else math.inf,
-              sp.stops.restitution) if sp.stops else None for sp in loaded]
+    stops = [sp.stop_limits() for sp in loaded]
     for path, st, d in zip(paths, stops, designs):
         if st is not None:
             for a in angles or [d.theta_bar]:
@@ -454,6 +457,9 @@ def simulate(
     if t_end is None:
         t_end = max(default_t_end(d, profile, a) for d in designs for a in (angles or [d.theta_bar]))
     count = len(designs) * (len(angles) if angles else 1)
+    if count * samples > MAX_STORED_SAMPLES:
+        raise UsageError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "
+                         "may hold; use fewer --theta0 values or --samples")
     runs = with_progress(count, lambda progress: run_batch(
         designs, profile, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, rtol=rtol, atol=atol,
         samples=samples, stops=stops, progress=progress))
@@ -508,7 +514,7 @@ def show_simulation(rows: list[dict], t_end: float, note: str, profile) -> None:
     shown = rows if len(rows) <= 40 else rows[:20] + rows[-20:]
     for r in shown:
         if r["branch_lost_speed"] is not None:
-            branch = f"left at {r['branch_lost_speed'] * 30 / math.pi:.6g} rpm (t = {r['branch_lost_time']:.4g} s)"
+            branch = f"left at {r['branch_lost_speed'] / RPM:.6g} rpm (t = {r['branch_lost_time']:.4g} s)"
         else:
             branch = "followed" if r["on_tracked_branch"] else ("not settled" if not r["settled"] else "other")
         table.add_row(
@@ -524,7 +530,7 @@ def show_simulation(rows: list[dict], t_end: float, note: str, profile) -> None:
 
 
 def failure_text(r: dict) -> str:
-    rpm = lambda w: f"{w * 30 / math.pi:.6g} rpm"  # noqa: E731
+    rpm = lambda w: f"{w / RPM:.6g} rpm"  # noqa: E731
     if r["passed"]:
         return "-"
     if r["reason"] == "fold":
@@ -603,7 +609,7 @@ def check(
 
 
 def show_check(results: list[dict]) -> None:
-    rpm = lambda w: "-" if w is None else f"{w * 30 / math.pi:.6g}"  # noqa: E731
+    rpm = lambda w: "-" if w is None else f"{w / RPM:.6g}"  # noqa: E731
     deg = lambda t: "-" if t is None else f"{math.degrees(t):.4g}"  # noqa: E731
     envs = {(r["envelope"]["omega_min"], r["envelope"]["omega_max"], r["envelope"]["theta_min"],
              r["envelope"]["theta_max"], r["envelope"]["source"]) for r in results}
@@ -617,7 +623,7 @@ def show_check(results: list[dict]) -> None:
                 "min f'(θ*) [N·m/rad]", "returns at [rpm]"):
         table.add_column(col.replace("[", "\\["), justify="left" if col in ("spec", "verdict", "first failure") else "right")
     for r in results:
-        margin = "-" if r["margin"] is None else f"{r['margin'] * 30 / math.pi:+.6g}"
+        margin = "-" if r["margin"] is None else f"{r['margin'] / RPM:+.6g}"
         table.add_row(
             r["name"] or r["file"], "[green]PASS[/]" if r["passed"] else "[red]FAIL[/]", failure_text(r),
             deg(r["theta_at_min"]), deg(r["theta_at_max"]), margin,

@@ -25,6 +25,7 @@ from .cli_support import (
     spec_paths,
 )
 from .output import fmt, to_json
+from .units import RPM
 
 FILES = ["tolerance.csv", "tolerance.png"]
 
@@ -118,7 +119,7 @@ def tolerance(
 def show_tolerance(doc: dict, title: str) -> None:
     """The human report: Λδ statistics, failures with their reasons, the sensitivity ranking."""
     e, d = doc["envelope"], doc["dal"]
-    rpm = lambda w: f"{w * 30 / math.pi:.6g}"  # noqa: E731
+    rpm = lambda w: f"{w / RPM:.6g}"  # noqa: E731
     nominal = doc["nominal"]
     out.print(
         f"{title}: {doc['samples']:,} samples, seed {doc['seed']}; envelope {rpm(e['omega_min'])}-{rpm(e['omega_max'])} rpm, "

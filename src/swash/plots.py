@@ -9,13 +9,14 @@ import numpy as np
 
 from .bifurcation import BifurcationDiagram
 from .output import write_atomic
+from .units import RPM
 
 PRACTICAL_RANGE_DEG = (0.0, 30.0)
 """The swash angles used in practice, 0 to about π/6 (paper sec. 4.3)."""
 
 DISPLAY = {
     # name: (label, factor from SI, unit)
-    "omega": ("ω", 30.0 / math.pi, "rpm"),
+    "omega": ("ω", 1.0 / RPM, "rpm"),
     "lambda": ("λ", 1.0, ""),
     "l": ("l", 1e3, "mm"),
     "r": ("r", 1e3, "mm"),
@@ -165,13 +166,13 @@ def plot_trajectories(runs, path: str | Path, title: str) -> None:
         s = run.summary
         if s.branch_lost_time is not None and s.tracked is None:
             ax_t.axvline(s.branch_lost_time, color="tab:red", linestyle="-.", linewidth=1.0,
-                         label=f"equilibrium branch lost at {s.branch_lost_speed * 30 / math.pi:.6g} rpm")
+                         label=f"equilibrium branch lost at {s.branch_lost_speed / RPM:.6g} rpm")
             break
     ax_t.set_ylabel("θ [deg]")
     ax_t.grid(True, alpha=0.3)
     ax_t.legend(fontsize=8, loc="best")
     ax_t.set_title(f"{title}: swash angle", fontsize=10)
-    ax_w.plot(first.t, first.omega * 30.0 / math.pi, color="tab:orange")
+    ax_w.plot(first.t, first.omega / RPM, color="tab:orange")
     ax_w.set_xlabel("t [s]")
     ax_w.set_ylabel("ω [rpm]")
     ax_w.grid(True, alpha=0.3)

@@ -13,8 +13,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import Design, acceleration_terms, centrifugal_B, centrifugal_G, centrifugal_G_slope
-from .model import follower_inertia_0, inertia_A
+from .model import (
+    Design,
+    acceleration_terms,
+    centrifugal_B,
+    centrifugal_G,
+    centrifugal_G_slope,
+    follower_inertia_0,
+    inertia_A,
+)
+from .units import RPM
 
 FOLLOWER_LIMIT = math.radians(89.0)
 """With followers a run stops when |θ| passes 89°: sec⁴θ grows without bound there."""
@@ -38,11 +46,11 @@ class SpeedProfile:
 
     @classmethod
     def constant(cls, omega: float) -> SpeedProfile:
-        return cls(np.array([0.0]), np.array([float(omega)]), f"constant {omega * 30 / math.pi:.6g} rpm")
+        return cls(np.array([0.0]), np.array([float(omega)]), f"constant {omega / RPM:.6g} rpm")
 
     @classmethod
     def ramp(cls, omega0: float, omega1: float, duration: float) -> SpeedProfile:
-        rpm = 30 / math.pi
+        rpm = 1.0 / RPM
         text = f"ramp {omega0 * rpm:.6g} to {omega1 * rpm:.6g} rpm over {duration:.6g} s"
         return cls(np.array([0.0, float(duration)]), np.array([float(omega0), float(omega1)]), text)
 
@@ -350,7 +358,7 @@ def simulate(
     if stops is not None and any(s is not None for s in stops):
         per = [stops[i] if stops[i] is not None else (-np.inf, np.inf, 0.0) for i in di]
         stop_rows = Stops(*(np.array(col, dtype=float) for col in zip(*per)))
-    limit = np.array([FOLLOWER_LIMIT if d.has_followers and (stops is None or stops[i] is None) else np.inf for i, d in zip(di, run_designs)])
+    limit = np.array([FOLLOWER_LIMIT if d.has_followers else np.inf for d in run_designs])
     res = integrate_batch(rhs, (0.0, t_end), y0, t_eval, rtol=rtol, atol=atol, stops=stop_rows,
                           q_limit=limit if np.isfinite(limit).any() else None, progress=progress)
     out = []

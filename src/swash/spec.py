@@ -9,8 +9,16 @@ from functools import partial
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, WithJsonSchema
-from pydantic import model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    WithJsonSchema,
+    model_validator,
+)
 
 from .model import PARAMETER_DIMENSIONS, PARAMETERS, Design
 from .units import DIMENSIONS, QuantityError, parse_span, to_si
@@ -70,6 +78,8 @@ def Quantity(dimension: str, description: str, **constraints: Any) -> Any:
 
 
 def _integer(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise ValueError(f"must be an integer, not a boolean; got {value!r}")
     if isinstance(value, str):
         try:
             return int(value.strip())
@@ -184,6 +194,13 @@ class Spec(_Table):
     def arm_length(self) -> float:
         return self.l if self.l is not None else self.lam * self.r
 
+    def stop_limits(self) -> tuple[float, float, float] | None:
+        """(θ_min, θ_max, e) of the [stops] table, ±inf for a missing stop; None without one."""
+        if self.stops is None:
+            return None
+        lo, hi = self.stops.theta_min, self.stops.theta_max
+        return (-math.inf if lo is None else lo, math.inf if hi is None else hi, self.stops.restitution)
+
     def to_design(self) -> Design:
         f = self.followers
         return Design(
@@ -258,9 +275,9 @@ def _parse(text: str, label: str, suffix: str) -> dict:
 
 
 def _yaml_numbers(data: Any) -> Any:
-    """PyYAML reads `1e-4` as a string: a string that is a plain number becomes one."""
+    """PyYAML reads `1e-4` as a string: a string that is a plain number becomes one (not `name`)."""
     if isinstance(data, dict):
-        return {k: _yaml_numbers(v) for k, v in data.items()}
+        return {k: v if k == "name" else _yaml_numbers(v) for k, v in data.items()}
     if isinstance(data, str):
         try:
             return float(data)

@@ -24,6 +24,8 @@ DIMENSIONS = {
 
 RPM = math.pi / 30.0
 """1 rpm in rad/s."""
+MAX_GRID = 100_000
+"""The most values a START:STOP:STEP grid may have."""
 
 
 class QuantityError(ValueError):
@@ -38,10 +40,17 @@ def unit_registry():
 
 
 def to_si(value: object, dimension: str) -> float:
-    """Convert a number (already SI) or a string such as "3000 rpm" to an SI float.
+    """Convert a number (already SI) or a string such as "3000 rpm" to a finite SI float.
 
-    Angular speed in Hz means revolutions per second (50 Hz = 3000 rpm).
+    Angular speed in Hz (kHz, ...) means revolutions per second (50 Hz = 3000 rpm).
     """
+    number = _to_si(value, dimension)
+    if not math.isfinite(number):
+        raise QuantityError(f"must be finite; got {value!r}")
+    return number
+
+
+def _to_si(value: object, dimension: str) -> float:
     if isinstance(value, bool):
         raise QuantityError("expected a number, not a boolean")
     if isinstance(value, (int, float)):
@@ -61,7 +70,7 @@ def to_si(value: object, dimension: str) -> float:
         raise QuantityError(f"cannot read {text!r} as a quantity ({exc})") from None
     if not hasattr(q, "units"):
         return float(q)
-    if dimension == "angular_speed" and "hertz" in q.units._units:
+    if dimension == "angular_speed" and any("hertz" in name for name in q.units._units):
         q = q * ureg.Quantity(2.0 * math.pi, "rad")
     try:
         return float(q.to(target).magnitude)
@@ -88,6 +97,8 @@ def grid(start: float, stop: float, step: float) -> list[float]:
     if stop < start:
         raise QuantityError(f"STOP must not be below START; got {start}:{stop}")
     count = math.floor((stop - start) / step * (1.0 + 1e-12) + 1e-9) + 1
+    if count > MAX_GRID:
+        raise QuantityError(f"the grid {start:g}:{stop:g}:{step:g} has {count} values; at most {MAX_GRID} are allowed")
     values = [start + i * step for i in range(count)]
     if abs(values[-1] - stop) <= 1e-9 * step:
         values[-1] = stop

@@ -11,10 +11,10 @@ from .equations import (
     centrifugal_G_slope,
     centrifugal_H,
     follower_inertia,
+    follower_inertia_0,
     inertia_A,
     inertia_B,
     inertia_J3,
-    follower_inertia_0,
     inertia_M2,
     static_moment,
 )

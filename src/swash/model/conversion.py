@@ -89,8 +89,9 @@ class Conversion:
 def convert(d: Design, to_delta: int, target_dal: float | None = None) -> Conversion:
     """Equivalent designs under constraint ``to_delta`` (eq. 18).
 
-    Keeps Λ of the source (or aims at ``target_dal``) and scales c and k by
-    A_new/A_old, so that c/A and k/A, and with them θ(t) of eq. 11, are unchanged.
+    Keeps Λ of the source (or aims at ``target_dal``) and scales c, k and the external
+    moment by A_new/A_old, so that c/A, k/A and M/A, and with them θ(t) of eq. 11, are
+    unchanged.
     Of two physical roots the one nearest the source's arm length is chosen.
     """
     target = dal_value(d) if target_dal is None else float(target_dal)
@@ -99,6 +100,6 @@ def convert(d: Design, to_delta: int, target_dal: float | None = None) -> Conver
     designs = []
     for l in roots:
         scale = (d.rho + d.mG * l**2) / a_old
-        designs.append(d.with_values(l=l, delta=to_delta, c=d.c * scale, k=d.k * scale))
+        designs.append(d.with_values(l=l, delta=to_delta, c=d.c * scale, k=d.k * scale, moment=d.moment * scale))
     chosen = min(range(len(roots)), key=lambda i: abs(roots[i] - d.l)) if roots else None
     return Conversion(d, target, tuple(designs), chosen, dal_range(d.mG, d.rho, d.r, to_delta))
