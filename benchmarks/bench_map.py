@@ -35,7 +35,7 @@ MAPS = [
     ("lambda-omega", ROOT / "configs" / "table1_delta1.yaml", Axis("lambda", 0.5, 1.5), Axis("omega", 0.0, 1500 * RPM),
      None, ["--x", "lambda:0.5:1.5", "--y", "omega:0rpm:1500rpm"]),
     ("lambda-rho", ROOT / "configs" / "table1_delta0.toml", Axis("lambda", 0.3, 1.5), Axis("rho", 0.0, 3e-4),
-     1500 * RPM, ["--x", "lambda:0.3:1.5", "--y", "rho:0:3e-4", "--omega", "1500rpm"]),
+     1500 * RPM, ["--x", "lambda:0.3:1.5", "--y", "rho:0:3e-4", "--fold-speed", "1500rpm"]),
 ]
 REPEAT = 3
 
