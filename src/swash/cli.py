@@ -24,6 +24,7 @@ from .cli_support import (
     option_value,
     out,
     output_paths,
+    print_documents,
     spec_paths,
     with_progress,
 )
@@ -248,8 +249,7 @@ def bifurcate(
     for (path, spec, diagram), target in zip(results, files):
         write_bifurcation(diagram, target, spec.name or label(path))
     if json_out:
-        docs = [{"file": label(p), "name": s.name} | d.as_dict() for p, s, d in results]
-        print(to_json(docs[0] if len(docs) == 1 else docs))
+        print_documents(results)
         return
     for (path, spec, diagram), target in zip(results, files):
         show_special_points(diagram, spec.name or label(path))

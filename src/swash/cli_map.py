@@ -22,9 +22,9 @@ from .cli_support import (
     option_value,
     out,
     output_paths,
+    print_documents,
     spec_paths,
 )
-from .output import to_json
 
 FILES = ["grid.csv", "folds.csv", "cusps.csv", "dal_one.csv", "map.png"]
 
@@ -95,8 +95,7 @@ def map_command(
     for (path, spec, smap), target in zip(results, files):
         write_map(smap, target, spec.name or label(path))
     if json_out:
-        docs = [{"file": label(p), "name": s.name} | m.as_dict() for p, s, m in results]
-        print(to_json(docs[0] if len(docs) == 1 else docs))
+        print_documents(results)
         return
     for (path, spec, smap), target in zip(results, files):
         show_map(smap, spec.name or label(path))

@@ -120,3 +120,14 @@ def envelope_options(omega: str | None, theta: str | None):
     w = option_value("--omega", parse_span, omega, "angular_speed", step=False) if omega else None
     t = option_value("--theta", parse_span, theta, "angle", step=False) if theta else None
     return w, t
+
+
+def print_documents(results) -> None:
+    """--json of the per-spec commands: one object for one spec, a list for several.
+
+    ``results`` holds (path, spec, result) with ``result.as_dict()``.
+    """
+    from .output import to_json
+
+    docs = [{"file": label(p), "name": s.name} | r.as_dict() for p, s, r in results]
+    print(to_json(docs[0] if len(docs) == 1 else docs))
