@@ -99,7 +99,7 @@ def grid(start: float, stop: float, step: float) -> list[float]:
     count = math.floor((stop - start) / step * (1.0 + 1e-12) + 1e-9) + 1
     if count > MAX_GRID:
         raise QuantityError(f"the grid {start:g}:{stop:g}:{step:g} has {count} values; at most {MAX_GRID} are allowed")
-    values = [start + i * step for i in range(count)]
+    values = [float(f"{start + i * step:.15g}") for i in range(count)]  # 0.9, not 0.9000000000000001
     if abs(values[-1] - stop) <= 1e-9 * step:
         values[-1] = stop
     return values
