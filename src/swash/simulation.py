@@ -17,10 +17,11 @@ from .model import (
     Design,
     acceleration_terms,
     centrifugal_B,
-    centrifugal_G,
     centrifugal_G_slope,
     follower_inertia_0,
     inertia_A,
+    inertia_M2,
+    static_moment,
 )
 from .units import RPM
 
@@ -147,15 +148,11 @@ def stiffness(theta, omega, d: Design):
     return omega**2 * centrifugal_G_slope(theta, inertia_A(d), centrifugal_B(d), follower_inertia_0(d)) + d.k
 
 
-def _moment(theta, omega, d: Design):
-    return omega**2 * centrifugal_G(theta, inertia_A(d), centrifugal_B(d), follower_inertia_0(d)) + d.k * (theta - d.theta_bar) - d.moment
-
-
 def stable_equilibria(d: Design, omega: float) -> np.ndarray:
     """All stable roots of f(θ) at speed ω in the model's range (scan and Newton)."""
     lim = FOLLOWER_LIMIT if d.has_followers else math.pi
     th = np.linspace(-lim, lim, 7201)
-    f = _moment(th, omega, d)
+    f = static_moment(th, omega, d)
     roots = []
     for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
         r = _newton(d, omega, 0.5 * (th[i] + th[i + 1]), th[i], th[i + 1])
@@ -167,21 +164,21 @@ def stable_equilibria(d: Design, omega: float) -> np.ndarray:
 
 def _newton(d: Design, omega: float, x: float, lo: float = -math.inf, hi: float = math.inf) -> float | None:
     for _ in range(NEWTON_ITERATIONS):
-        fx, slope = _moment(x, omega, d), stiffness(x, omega, d)
+        fx, slope = static_moment(x, omega, d), stiffness(x, omega, d)
         if slope == 0.0:
             return None
         step = fx / slope
         x_new = x - step
         if not lo <= x_new <= hi:  # safeguard inside a bracket
             x_new = 0.5 * (lo + hi) if math.isfinite(lo) else x_new
-            if _moment(x_new, omega, d) * _moment(lo, omega, d) > 0:
+            if static_moment(x_new, omega, d) * static_moment(lo, omega, d) > 0:
                 lo = x_new
             else:
                 hi = x_new
         if abs(x_new - x) <= 1e-15 * max(1.0, abs(x)):
             return float(x_new)
         x = x_new
-    return float(x) if abs(_moment(x, omega, d)) < 1e-10 * (1.0 + abs(d.k)) else None
+    return float(x) if abs(static_moment(x, omega, d)) < 1e-10 * (1.0 + abs(d.k)) else None
 
 
 def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np.ndarray:
@@ -192,9 +189,9 @@ def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np
         return roots
     lo, hi = stop
     inside = [r for r in roots if lo <= r <= hi]
-    if math.isfinite(lo) and _moment(lo, omega, d) > 0:  # θ'' < 0 at rest on the lower stop
+    if math.isfinite(lo) and static_moment(lo, omega, d) > 0:  # θ'' < 0 at rest on the lower stop
         inside.append(lo)
-    if math.isfinite(hi) and _moment(hi, omega, d) < 0:
+    if math.isfinite(hi) and static_moment(hi, omega, d) < 0:
         inside.append(hi)
     return np.array(sorted(inside))
 
@@ -222,7 +219,7 @@ def track_equilibrium(d: Design, t: np.ndarray, omega: np.ndarray, theta0: float
 
 def linear_settling_time(d: Design, omega: float, theta: float) -> float | None:
     """2 % settling time of M2 ξ'' + c ξ' + f_θ ξ = 0 at θ (None when undamped or unstable)."""
-    m2 = inertia_A(d) + 3.0 * follower_inertia_0(d) / math.cos(theta) ** 4
+    m2 = inertia_M2(theta, d)
     kk = stiffness(theta, omega, d)
     if kk <= 0 or d.c <= 0:
         return None
@@ -238,7 +235,7 @@ def default_t_end(d: Design, profile: SpeedProfile, theta0: float) -> float:
         return max(profile.end, DEFAULT_T_END)
     ts = linear_settling_time(d, profile.final, eq)
     if ts is None:  # undamped: a number of periods of the small oscillation
-        m2 = inertia_A(d) + 3.0 * follower_inertia_0(d) / math.cos(eq) ** 4
+        m2 = inertia_M2(eq, d)
         kk = stiffness(eq, profile.final, d)
         period = 2 * math.pi * math.sqrt(m2 / kk) if kk > 0 else DEFAULT_T_END
         return profile.end + UNDAMPED_PERIODS * period
