@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from swash.bifurcation import bifurcate
+from swash.api import bifurcate
 from swash.model import static_moment
-from swash.spec import load_spec
+from swash.io.spec_files import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGS = [ROOT / "configs" / "paper" / f"fig{n}.toml" for n in (6, 7)]

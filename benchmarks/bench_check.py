@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from swash.check import check, resolve_envelope
-from swash.spec import load_spec
+from swash.analyses.check import check
+from swash.api import envelope as resolve_envelope
+from swash.io.spec_files import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 N = 10_000
@@ -24,7 +25,7 @@ GOAL = 50.0
 def main() -> None:
     spec = load_spec(ROOT / "configs" / "table1_delta0.toml")
     base = spec.to_design()
-    env = resolve_envelope(spec.operating, None, (0.0, math.radians(60)))
+    env = resolve_envelope(spec, None, (0.0, math.radians(60)))
     rng = np.random.default_rng(2026)
     designs = [
         base.with_values(**{"lambda": lam}, delta=int(dl), k=k)

@@ -24,10 +24,10 @@ import numpy as np
 import typer
 from typer.testing import CliRunner
 
-from swash.check import resolve_envelope
-from swash.cli_map import map_command
-from swash.spec import load_spec
-from swash.stability_map import Axis, fold_curves, stability_map, verdict_grid
+from swash.api import envelope as resolve_envelope
+from swash.cli.map import command as map_command
+from swash.io.spec_files import load_spec
+from swash.analyses.stability_map import Axis, fold_curves, stability_map, verdict_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 RPM = math.pi / 30.0
@@ -65,7 +65,7 @@ def main() -> None:
     cli = app()
     for name, path, x, y, omega, args in MAPS:
         spec = load_spec(path)
-        d, env = spec.to_design(), resolve_envelope(spec.operating, None, None)
+        d, env = spec.to_design(), resolve_envelope(spec)
         t_grid, grid = best(partial(verdict_grid, d, x, y, env, 200))
         t_fold, folds = best(partial(fold_curves, d, x, y, omega))
         points = sum(len(c.x) for c in folds.curves)

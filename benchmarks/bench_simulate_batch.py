@@ -19,8 +19,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from swash.model import acceleration
-from swash.simulation import SpeedProfile, simulate
-from swash.spec import load_spec
+from swash.analyses.simulation import simulate
+from swash.analyses.speed_profile import SpeedProfile
+from swash.io.spec_files import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 N, T_END, SAMPLES = 1000, 1.0, 2001

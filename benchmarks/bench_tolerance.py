@@ -30,13 +30,14 @@ SEED = 2024
 
 def one(samples: int, workers: int) -> dict:
     """Run once in this process; RSS in MB (ru_maxrss is in kB on Linux)."""
-    from swash.check import resolve_envelope
-    from swash.spec import load_spec
-    from swash.tolerance import parse_variations, tolerance
+    from swash.api import envelope as resolve_envelope
+    from swash.io.spec_files import load_spec
+    from swash.analyses.tolerance import tolerance
+    from swash.io.options import variations as parse_variations
 
     spec = load_spec(SPEC)
     design = spec.to_design()
-    env = resolve_envelope(spec.operating, None, None)
+    env = resolve_envelope(spec)
     variations = parse_variations(SPREADS, design)
     tolerance(design, variations, env, 2_000, seed=SEED)  # warm up: imports, first allocations
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from swash.bifurcation import SweepError, bifurcate
+from swash.api import bifurcate
+from swash.errors import InputError
 from swash.model import EquilibriumProblem, convert, inertia_A, static_moment
-from swash.spec import load_spec
+from swash.io.spec_files import load_spec
 
 from support import CONFIGS, TABLE1, table1
 
@@ -20,7 +21,7 @@ RPM = math.pi / 30
 def paper(fig: int):
     spec = load_spec(CONFIGS / "paper" / f"fig{fig}.toml")
     s = spec.sweep
-    return bifurcate(spec.to_design(), s.param, s.range, s.theta_range, s.omega)
+    return bifurcate(spec.to_design(), s.param, s.range, s.theta, s.omega)
 
 
 def of_type(diagram, kind):
@@ -207,14 +208,15 @@ def test_parameters_follow_closed_form(param):
 @pytest.mark.parametrize(
     "kwargs, needle",
     [
-        (dict(param="omega", param_range=(-1.0, 10.0)), "omega must be >= 0"),
+        (dict(param="omega", range=(-1.0, 10.0)), "omega must be >= 0"),
         (dict(param="lambda"), "--omega is needed"),
         (dict(param="mP", omega=10.0), "followers"),
-        (dict(param="omega", theta_range=(-4.0, 0.0)), "--theta-range"),
-        (dict(param="theta_bar", omega=10.0, param_range=(-2.0, 0.0)), "90 deg"),
+        (dict(param="omega", theta=(-4.0, 0.0)), "--theta must lie within -180 deg..180 deg"),
+        (dict(param="theta_bar", omega=10.0, range=(-2.0, 0.0)), "90 deg"),
+        (dict(param="lambda", omega=10.0, range=(0.5, 1e300)), "lambda must be from 1e-06 to 1e"),
         (dict(param="stiffness", omega=10.0), "--param must be one of"),
     ],
 )
 def test_bad_sweeps_are_rejected(kwargs, needle):
-    with pytest.raises(SweepError, match=needle):
+    with pytest.raises(InputError, match=needle):
         bifurcate(table1(), **kwargs)

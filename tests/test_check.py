@@ -9,11 +9,15 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from swash.bifurcation import bifurcate
-from swash.check import CheckError, Envelope, check, resolve_envelope, suggest
+from swash.api import bifurcate
+from swash import api
+from swash.analyses.check import check
+from swash.analyses.envelope import Envelope
+from swash.analyses.suggest import suggest
+from swash.errors import InputError
 from swash.cli import app
 from swash.model import convert, inertia_A
-from swash.spec import load_spec
+from swash.io.spec_files import load_spec
 
 from support import CONFIGS, table1
 
@@ -114,18 +118,18 @@ def test_vectorised_check_equals_one_by_one():
 
 def test_envelope_comes_from_options_then_spec_then_defaults():
     spec = load_spec(CONFIGS / "table1_delta0.toml")
-    assert resolve_envelope(spec.operating, None, None).source == "omega: spec, theta: spec"
-    env = resolve_envelope(spec.operating, (0.0, 100.0), None)
+    assert api.envelope(spec).source == "omega: spec, theta: spec"
+    env = api.envelope(spec, (0.0, 100.0), None)
     assert env.omega_max == 100.0 and env.source.startswith("omega: options")
-    env = resolve_envelope(None, None, None)
+    env = api.envelope(table1())
     assert (env.omega_max, env.theta_max) == pytest.approx((1500 * RPM, math.radians(30))) and env.source == "omega: default, theta: default"
-    with pytest.raises(CheckError):
-        resolve_envelope(None, (10.0, 5.0), None)
+    with pytest.raises(InputError, match="--omega"):
+        api.envelope(table1(), (10.0, 5.0), None)
 
 
 def test_no_spring_is_an_input_error():
-    with pytest.raises(CheckError, match="`k`"):
-        check([table1(1.0, 0, k=0.0)], WINDOW_30)
+    with pytest.raises(InputError, match="`k` must be positive for check"):
+        api.check([table1(1.0, 0, k=0.0)])
 
 
 def run(*args):

@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from swash.cli import app
 from swash.model import dal_value
-from swash.spec import load_spec
+from swash.io.spec_files import load_spec
 
 from support import CONFIGS
 
@@ -217,7 +217,7 @@ def test_bifurcate_writes_tables_and_png(tmp_path):
 
 def test_bifurcate_json_contract(tmp_path):
     result = run("bifurcate", DELTA0, "--param", "omega", "--out", str(tmp_path), "--json")
-    data = json.loads(result.stdout)
+    (data,) = json.loads(result.stdout)  # a list, one document per spec, also for one spec
     assert {"param", "branches", "special_points"} <= set(data) and data["param"] == "omega"
     assert all({"type", "param", "theta"} == set(s) for s in data["special_points"])
     assert {s["type"] for s in data["special_points"]} <= {"fold", "branch_point"}
@@ -229,7 +229,7 @@ def test_bifurcate_options_override_and_units(tmp_path):
         "--theta-range", "-10deg:60deg", "--out", str(tmp_path), "--json",
     )
     assert result.exit_code == 0, result.stderr
-    data = json.loads(result.stdout)
+    (data,) = json.loads(result.stdout)
     assert data["param_range"] == [0.5, 1.5] and data["omega"] == pytest.approx(100 * 3.141592653589793)
     thetas = [t for b in data["branches"] for t in b["theta"]]
     assert min(thetas) >= -0.1745329252 - 1e-12 and max(thetas) <= 1.0471975512 + 1e-12
@@ -249,7 +249,7 @@ def test_bifurcate_many_specs_name_files_after_each(tmp_path):
         (["--param", "lambda"], "--omega is needed"),
         (["--param", "omega", "--range", "10:5"], "--range"),
         (["--param", "omega", "--range", "1 kg:2 kg"], "--range"),
-        (["--param", "omega", "--theta-range", "-200deg:10deg"], "--theta-range"),
+        (["--param", "omega", "--theta-range", "-200deg:10deg"], "--theta must lie within -180 deg..180 deg"),
         (["--param", "mP", "--omega", "100"], "followers"),
         ([], "--param"),
     ],
@@ -309,7 +309,7 @@ def test_simulate_model_limit_exits_1(tmp_path):
     heavy.write_text(Path(FOLLOWERS).read_text().replace('mP = "20 g"', 'mP = "60 g"'))
     result = run("simulate", str(heavy), "--omega", "3000rpm", "--t-end", "0.5", "--out", str(tmp_path / "o"))
     assert result.exit_code == 1
-    assert "89°" in result.stderr and "Traceback" not in result.output
+    assert "89.9°" in result.stderr and "Traceback" not in result.output
 
 
 @pytest.mark.parametrize(

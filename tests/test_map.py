@@ -14,21 +14,19 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from swash.bifurcation import bifurcate
-from swash.check import Envelope, check
-from swash.cli_map import map_command
-from swash.model import EquilibriumProblem, dal_value, static_moment
-from swash.model.equilibrium import basis
-from swash.stability_map import (
-    Axis,
-    MapError,
-    coefficients_2d,
-    dal_one_curves,
-    design_at,
-    fold_curves,
-    stability_map,
-    verdict_grid,
-)
+from swash.api import bifurcate
+from swash import api
+from swash.analyses.check import check
+from swash.analyses.envelope import Envelope
+from swash.analyses.stability_map import Axis, dal_one_curves, design_at, fold_curves, stability_map, verdict_grid
+from swash.cli.map import command as map_command
+from swash.errors import InputError
+from swash.model import EquilibriumProblem, basis, dal_value, static_moment
+from swash.model.polynomial import parameter_coefficients
+
+
+def coefficients_2d(d, omega, x, y):
+    return parameter_coefficients(d, omega, (x, y))
 
 from support import CONFIGS, table1
 
@@ -54,7 +52,7 @@ def f_terms(d, omega, theta):
     """f, f_θ, f_θθ of eq. 10/11 at one design and speed, and the size of their terms."""
     prob = EquilibriumProblem.for_design(d, omega, "k")  # any parameter: evaluated at the design's own
     p = d.k
-    g, g1, g2 = basis(np.array(theta))
+    g, g1, g2 = (np.array(row) for row in basis(np.array(theta), 2))
     coef = prob.a[:, 0] + p * prob.a[:, 1] + p * p * prob.a[:, 2]
     size = [float(np.sum(np.abs(coef * gi))) for gi in (g, g1, g2)]
     return float(prob.f(theta, p)), float(prob.f_x(theta, p)), float(prob.f_xx(theta, p)), size
@@ -88,7 +86,7 @@ def test_coefficients_2d_reproduce_the_static_moment(x, y, d):
         xv, yv, th = rng.uniform(*RANGES[x]), rng.uniform(*RANGES[y]), rng.uniform(-1.4, 1.4)
         dd, w = design_at(d, x, xv, y, yv)
         powers = np.array([[xv**i * yv**m for m in range(3)] for i in range(3)])
-        f = float(np.einsum("jim,im,j->", a, powers, basis(np.array(th))[0]))
+        f = float(np.einsum("jim,im,j->", a, powers, np.array(basis(np.array(th), 0)[0])))
         ref = float(static_moment(th, w_fixed if w is None else w, dd))
         assert f == pytest.approx(ref, rel=1e-11, abs=1e-12)
 
@@ -320,8 +318,8 @@ def test_grid_with_followers_matches_check():
     (Axis("lambda", 0.5, 1.5), W_AXIS, table1(k=0.0), "bias spring"),
 ])
 def test_stability_map_rejects_bad_axes(x, y, d, match):
-    with pytest.raises(MapError, match=match):
-        stability_map(d, x, y, ENV, n=5)
+    with pytest.raises(InputError, match=match):
+        api.stability_map(d, x, y, grid=5)
 
 
 # --- command line ---------------------------------------------------------------------
@@ -350,7 +348,7 @@ def test_cli_writes_the_files_and_json(tmp_path):
     res = run(DELTA1, "--x", "lambda:0.5:1.5", "--y", "omega:0rpm:1500rpm", "--grid", "30",
               "--out", str(tmp_path), "--json")
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
+    (doc,) = json.loads(res.stdout)
     assert {"file", "name", "x", "y", "envelope", "grid", "folds", "cusps"} <= set(doc)
     assert doc["x"] == {"param": "lambda", "lo": 0.5, "hi": 1.5}
     assert doc["y"]["param"] == "omega" and doc["y"]["hi"] == pytest.approx(1500 * RPM)
@@ -387,7 +385,7 @@ def test_cli_units_and_envelope_options(tmp_path):
     res = run(FOLLOWERS, "--x", "mP:0g:50g", "--y", "omega:0rpm:3000rpm", "--grid", "8", "--theta", "0deg:25deg",
               "--omega", "100rpm:2000rpm", "--out", str(tmp_path), "--json")
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout)
+    (doc,) = json.loads(res.stdout)
     assert doc["x"]["hi"] == pytest.approx(0.05)
     assert doc["envelope"]["omega_min"] == pytest.approx(100 * RPM)
     assert doc["envelope"]["theta_max"] == pytest.approx(math.radians(25))
@@ -424,7 +422,7 @@ def test_cli_missing_axis_is_a_usage_error(tmp_path):
 
 
 def test_library_does_not_import_the_cli_or_matplotlib():
-    code = ("import sys, swash.stability_map; "
+    code = ("import sys, swash.analyses.stability_map; "
             "print(sorted(m for m in ('typer', 'rich', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from swash.spec import load_spec
+from swash.io.spec_files import load_spec
 
 from support import CONFIGS, ROOT
 

@@ -7,9 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from swash.bifurcation import bifurcate
+from swash.api import bifurcate
 from swash.model import centrifugal_B, convert, follower_inertia_0, inertia_A, static_moment
-from swash.simulation import SpeedProfile, simulate, stable_equilibria, stiffness
+from swash.analyses.equilibria import stable_equilibria
+from swash.analyses.simulation import simulate
+from swash.analyses.speed_profile import SpeedProfile
+from swash.model import stiffness
 
 from support import table1
 
@@ -183,12 +186,12 @@ def test_ramp_across_a_fold_jumps_and_says_so():
     assert run.theta[before].max() < math.radians(43)
 
 
-def test_followers_stop_at_89_degrees_others_go_on():
+def test_followers_stop_at_the_model_limit_others_go_on():
     heavy = table1(1.0, 0, n=7, mP=0.06)
     light = table1(1.0, 0)
     runs = simulate([heavy, light], SpeedProfile.constant(3000 * RPM), t_end=0.5)
-    assert runs[0].summary.status == "model limit" and "89°" in runs[0].summary.message
-    assert math.radians(85) < abs(runs[0].theta[-1]) < math.radians(89) and runs[0].t[-1] < 0.5
+    assert runs[0].summary.status == "model limit" and "89.9°" in runs[0].summary.message
+    assert math.radians(85) < abs(runs[0].theta[-1]) < math.radians(89.9) and runs[0].t[-1] < 0.5
     assert runs[1].summary.status == "finished" and runs[1].t[-1] == pytest.approx(0.5)
 
 
@@ -217,7 +220,7 @@ def test_stability_labels_agree_with_long_simulations():
     assert checked == 3
 
 
-def test_followers_keep_the_89_degree_limit_with_one_stop():
+def test_followers_keep_the_model_limit_with_one_stop():
     heavy = table1(1.0, 0, n=7, mP=0.06)
     (run,) = simulate([heavy], SpeedProfile.constant(3000 * RPM), t_end=0.5, stops=[(0.0, math.inf, 0.0)])
-    assert run.summary.status == "model limit" and "89°" in run.summary.message
+    assert run.summary.status == "model limit" and "89.9°" in run.summary.message

@@ -6,8 +6,9 @@ import math
 
 import pytest
 
-from swash.spec import SpecError, load_spec, spec_from_dict
-from swash.units import grid, to_si
+from swash.errors import SpecError
+from swash.io.spec_files import load_spec, spec_from_dict
+from swash.io.units import grid, to_si
 
 from support import CONFIGS
 
@@ -64,12 +65,12 @@ def test_lambda_sets_arm_length():
 @pytest.mark.parametrize(
     "change, field, allowed",
     [
-        ({"mG": -1.0}, "mG", "greater than 0"),
-        ({"r": 0.0}, "r", "greater than 0"),
-        ({"rho": -1e-5}, "rho", "greater than or equal to 0"),
-        ({"c": -0.1}, "c", "greater than or equal to 0"),
-        ({"k": -2}, "k", "greater than or equal to 0"),
-        ({"l": -0.01}, "l", "greater than 0"),
+        ({"mG": -1.0}, "mG", "must be from 1e-09 to 1e+06 kg; got -1"),
+        ({"r": 0.0}, "r", "must be from 1e-06 to 100 m; got 0"),
+        ({"rho": -1e-5}, "rho", "must be >= 0 and at most 1e+06 kg*m^2"),
+        ({"c": -0.1}, "c", "must be >= 0 and at most 1e+09 N*m*s/rad"),
+        ({"k": -2}, "k", "must be >= 0 and at most 1e+09 N*m/rad"),
+        ({"l": -0.01}, "l", "must be from 1e-09 to 1000 m"),
         ({"delta": 2}, "delta", "0 or 1"),
         ({"theta_bar": "95 deg"}, "theta_bar", "90 deg"),
         ({"r": "3 kg"}, "r", "not a length"),
@@ -80,7 +81,7 @@ def test_lambda_sets_arm_length():
         ({"followers": {"n": 2, "mP": 0.05}}, "followers.n", "greater than or equal to 3"),
         ({"followers": {"n": 7, "mP": 0.05, "bores": 0.03}}, "followers.bores", "not a known key"),
         ({"operating": {"omega_min": "2000 rpm", "omega_max": "1000 rpm"}}, "operating", "below"),
-        ({"stops": {"restitution": 1.5}}, "stops.restitution", "less than or equal to 1"),
+        ({"stops": {"restitution": 1.5}}, "stops.restitution", "must be >= 0 and at most 1; got 1.5"),
         ({"load": {"moment": "1 kg"}}, "load.moment", "not a moment"),
     ],
 )

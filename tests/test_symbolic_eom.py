@@ -34,7 +34,8 @@ from swash.model.equations import (
     inertia_M2,
     static_moment,
 )
-from swash.model.equilibrium import PARAMETERS, EquilibriumProblem, parameter_value
+from swash.model.equilibrium import EquilibriumProblem, parameter_value
+from swash.model.parameters import SWEEPABLE as PARAMETERS
 
 # Numbers of cam followers for which T_P is derived exactly (0: no followers).
 FOLLOWER_COUNTS = (3, 4, 5, 6, 7)

@@ -12,12 +12,14 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from swash.check import check, resolve_envelope
-from swash.cli_tolerance import tolerance as tolerance_command
+from swash import api
+from swash.analyses.check import check
+from swash.analyses.tolerance import CSV_COLUMNS, NON_PHYSICAL, Plan, draw, sample_columns, tolerance, wilson_interval
+from swash.cli.tolerance import command as tolerance_command
+from swash.io.options import variations as parse_variations
+from swash.io.spec_files import load_spec
 from swash.model import dal_value
-from swash.spec import load_spec
-from swash.tolerance import CSV_COLUMNS, NON_PHYSICAL, Plan, columns, dal_of, draw, parse_variations, tolerance
-from swash.tolerance import wilson_interval
+from swash.model.dal import dal_of as dal_of_fields
 
 from support import CONFIGS
 
@@ -29,7 +31,7 @@ NEAR_FOLD = ((0.0, 520 * RPM), (0.0, math.radians(60.0)))
 """The δ = 1 design (fold at 550 rpm, 42°) run up to 520 rpm in a 0-60° window: it passes, narrowly."""
 
 app = typer.Typer(pretty_exceptions_enable=False)
-app.command()(tolerance_command)
+app.command("tolerance")(tolerance_command)
 
 
 @app.command()
@@ -44,7 +46,7 @@ def run_cli(*args: str):
 def case(path: str, texts: list[str], envelope=(None, None), distribution: str = "normal"):
     spec = load_spec(path)
     design = spec.to_design()
-    return design, parse_variations(texts, design, distribution), resolve_envelope(spec.operating, *envelope)
+    return design, parse_variations(texts, design, distribution), api.envelope(spec, *envelope)
 
 
 def all_columns(design, variations, samples: int, seed: int, block_size: int) -> dict:
@@ -52,7 +54,11 @@ def all_columns(design, variations, samples: int, seed: int, block_size: int) ->
     plan = Plan(design, variations, None, samples, seed, block_size)
     parts = [draw(plan, b, plan.block_length(b)) for b in range(plan.blocks)]
     u = {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
-    return columns(design, variations, u)
+    return sample_columns(design, variations, u, samples)
+
+
+def dal_of(cols):
+    return dal_of_fields(*(cols[k] for k in ("mG", "rho", "r", "l", "delta")))
 
 
 def critical_k(design, env) -> float:
@@ -174,7 +180,7 @@ def test_cli_json_and_files(tmp_path):
                      "--seed", "9", "--omega", "0rpm:520rpm", "--theta", "0deg:60deg", "--out", str(tmp_path), "--json")
     assert result.exit_code == 0, result.output
     assert result.stderr == ""  # no progress bar off a terminal
-    doc = json.loads(result.stdout)
+    (doc,) = json.loads(result.stdout)
     assert {"file", "name", "samples", "seed", "envelope", "dal", "fail_fraction", "fail_ci", "reasons", "sensitivity"} <= set(doc)
     assert set(doc["envelope"]) == {"omega_min", "omega_max", "theta_min", "theta_max", "source"}
     assert doc["envelope"]["omega_max"] == pytest.approx(520 * RPM) and "options" in doc["envelope"]["source"]
@@ -190,7 +196,7 @@ def test_cli_json_and_files(tmp_path):
     again = run_cli(DELTA1, "--vary", "k=10%", "--vary", "mG=0.5 %", "--vary", "l=0.2mm:uniform", "--samples", "3000",
                     "--seed", "9", "--omega", "0rpm:520rpm", "--theta", "0deg:60deg", "--out", str(tmp_path), "--json",
                     "--workers", "2")
-    assert json.loads(again.stdout) == doc
+    assert json.loads(again.stdout) == [doc]
 
 
 def test_cli_table_and_default_envelope(tmp_path):

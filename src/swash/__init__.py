@@ -8,14 +8,18 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 _API = {
-    "load_spec": "swash.spec",
-    "Spec": "swash.spec",
-    "SpecError": "swash.spec",
+    "load_spec": "swash.io.spec_files",
+    "Spec": "swash.io.spec",
+    "SpecError": "swash.errors",
+    "InputError": "swash.errors",
     "Design": "swash.model",
     "dal": "swash.api",
     "convert": "swash.api",
     "simulate": "swash.api",
     "bifurcate": "swash.api",
+    "check": "swash.api",
+    "stability_map": "swash.api",
+    "tolerance": "swash.api",
 }
 
 __all__ = sorted(_API)

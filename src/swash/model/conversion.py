@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .dal import dal_value
+from .dal import dal_of, dal_value
 from .design import Design
 from .equations import follower_inertia_0, inertia_A
 
@@ -37,7 +37,7 @@ def dal_range(mG: float, rho: float, r: float, delta: int) -> DalRange:
         l_min = math.sqrt(rho / mG)
     else:
         l_min = (-4.0 * rho + math.sqrt(16.0 * rho**2 + 4.0 * mG * r**2 * rho)) / (2.0 * mG * r)
-    return DalRange(delta, (rho + mG * l_min**2) / (2.0 * delta * rho + mG * r * l_min), l_min)
+    return DalRange(delta, dal_of(mG, rho, r, l_min, delta), l_min)
 
 
 def arm_lengths(mG: float, rho: float, r: float, delta: int, target: float) -> list[float]:
@@ -99,7 +99,7 @@ def convert(d: Design, to_delta: int, target_dal: float | None = None) -> Conver
     a_old = inertia_A(d)
     designs = []
     for l in roots:
-        scale = (d.rho + d.mG * l**2) / a_old
+        scale = inertia_A(d.with_values(l=l)) / a_old
         designs.append(d.with_values(l=l, delta=to_delta, c=d.c * scale, k=d.k * scale, moment=d.moment * scale))
     chosen = min(range(len(roots)), key=lambda i: abs(roots[i] - d.l)) if roots else None
     return Conversion(d, target, tuple(designs), chosen, dal_range(d.mG, d.rho, d.r, to_delta))

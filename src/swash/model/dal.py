@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .coefficients import inertia_terms
 from .design import Design
 from .equations import centrifugal_B, inertia_A
 
@@ -12,10 +13,15 @@ NEUTRAL_RTOL = 1e-12
 """|Λδ − 1| below this (relative) counts as Λδ = 1, the neutral case of the proposition."""
 
 
+def dal_of(mG, rho, r, l, delta):
+    """Λδ = A / (B + δJ3) = (ρ + m_G l²) / (2δρ + m_G r l) (eq. 12), for floats or arrays."""
+    A, Bd, _ = inertia_terms(mG, rho, r, l, delta, 0, 0.0)
+    return A / Bd
+
+
 def dal_value(d: Design, delta: int | None = None) -> float:
-    """Λδ = (ρ + m_G l²) / (2δρ + m_G r l) (eq. 12), for the design's δ unless given."""
-    delta = d.delta if delta is None else delta
-    return (d.rho + d.mG * d.l**2) / (2.0 * delta * d.rho + d.mG * d.r * d.l)
+    """Λδ (eq. 12) of a design, for its own δ unless given."""
+    return dal_of(d.mG, d.rho, d.r, d.l, d.delta if delta is None else delta)
 
 
 @dataclass(frozen=True)

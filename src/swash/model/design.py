@@ -10,7 +10,8 @@ class Design:
     """One swash plate mechanism (paper section 2, Table 1), SI units throughout.
 
     ``n`` and ``mP`` describe the cam followers (pistons) of eq. 10; ``n = 0`` means
-    none (eq. 11). ``moment`` is a constant external moment Fθ on θ (N·m). ``bore``
+    none (eq. 11). Mass-less followers (``mP = 0``) are followers all the same: the
+    model then holds for |θ| < 89.9° as with any pistons. ``moment`` is a constant external moment Fθ on θ (N·m). ``bore``
     is the piston bore (m) used only to report stroke and displacement.
     """
 
@@ -34,7 +35,7 @@ class Design:
 
     @property
     def has_followers(self) -> bool:
-        return self.n > 0 and self.mP > 0.0
+        return self.n > 0
 
     def with_values(self, **values: float) -> Design:
         """A copy with some fields changed; ``lambda`` sets l = λ r at the new r."""

@@ -1,19 +1,26 @@
-"""Inertia terms and the reduced equation of motion (paper eqs. 9-11, MODEL.md).
+"""Inertia terms and the reduced equation of motion (paper eqs. 9-11, the model notes).
 
-Every function takes a :class:`Design` in SI units and works elementwise on numpy
-arrays of θ (rad), θ' (rad/s) and ω (rad/s).
+Every function works elementwise on numpy arrays of θ (rad), θ' (rad/s) and ω (rad/s);
+the ``*_terms`` forms take the coefficients A, B + δJ3, MP0 directly, which may be arrays
+(one design per element), as :class:`swash.model.coefficients.Coefficients` holds them.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .basis import basis
+from .coefficients import inertia_terms
 from .design import Design
+
+
+def _terms(d: Design):
+    return inertia_terms(d.mG, d.rho, d.r, d.l, d.delta, d.n, d.mP)
 
 
 def inertia_A(d: Design) -> float:
     """A = ρ + m_G l² (eq. 9)."""
-    return d.rho + d.mG * d.l**2
+    return _terms(d)[0]
 
 
 def inertia_B(d: Design) -> float:
@@ -28,12 +35,12 @@ def inertia_J3(d: Design) -> float:
 
 def centrifugal_B(d: Design) -> float:
     """B + δ J3: the term that the constraint type adds to (eq. 11)."""
-    return inertia_B(d) + d.delta * inertia_J3(d)
+    return _terms(d)[1]
 
 
 def follower_inertia_0(d: Design) -> float:
     """n m_P r² / 2: MP(θ) at θ = 0."""
-    return d.n * d.mP * d.r**2 / 2.0 if d.has_followers else 0.0
+    return _terms(d)[2]
 
 
 def follower_inertia(theta, d: Design):
@@ -47,30 +54,25 @@ def inertia_M2(theta, d: Design):
 
 
 def centrifugal_H(theta, d: Design):
-    """H(θ) = (A − MP(θ)) cos θ − B (eq. 10, corrected in MODEL.md)."""
+    """H(θ) = (A − MP(θ)) cos θ − B (eq. 10, corrected in the model notes)."""
     return (inertia_A(d) - follower_inertia(theta, d)) * np.cos(theta) - inertia_B(d)
 
 
-def centrifugal_G(theta, A, Bd, P0):
-    """(H(θ) − δJ3) sin θ = (A cos θ − B − δJ3) sin θ − MP0 (tan θ + tan³θ), MP0 = n m_P r²/2.
+def centrifugal_G(theta, A, Bd, P0, order: int = 0):
+    """(H(θ) − δJ3) sin θ = (A cos θ − B − δJ3) sin θ − MP0 (tan θ + tan³θ), or its ``order``-th θ-derivative.
 
-    Uses sec⁴θ cos θ sin θ = tan θ + tan³θ, finite wherever tan θ is. Coefficients may be
-    arrays (one design per element).
+    Finite wherever tan θ is. Coefficients may be arrays (one design per element).
     """
-    base = (A * np.cos(theta) - Bd) * np.sin(theta)
     if np.isscalar(P0) and P0 == 0.0:
-        return base
-    t = np.tan(theta)
-    return base - P0 * (t + t**3)
+        g = basis(theta, order, tan=False)[order]
+        return A * g[0] - Bd * g[1]
+    g = basis(theta, order)[order]
+    return A * g[0] - Bd * g[1] - P0 * g[2]
 
 
 def centrifugal_G_slope(theta, A, Bd, P0):
     """dG/dθ = A cos 2θ − (B + δJ3) cos θ − MP0 sec²θ (1 + 3 tan²θ)."""
-    base = A * np.cos(2.0 * theta) - Bd * np.cos(theta)
-    if np.isscalar(P0) and P0 == 0.0:
-        return base
-    t = np.tan(theta)
-    return base - P0 * (1.0 + t * t) * (1.0 + 3.0 * t * t)
+    return centrifugal_G(theta, A, Bd, P0, order=1)
 
 
 def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
@@ -89,13 +91,30 @@ def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
 
 def static_moment(theta, omega, d: Design):
     """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10)."""
-    G = centrifugal_G(theta, inertia_A(d), centrifugal_B(d), follower_inertia_0(d))
-    return omega**2 * G + d.k * (theta - d.theta_bar) - d.moment
+    A, Bd, P0 = _terms(d)
+    return omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
+
+
+def stiffness(theta, omega, d: Design):
+    """f_θ(θ) = ω² G'(θ) + k: the stiffness of the linearisation about an equilibrium."""
+    A, Bd, P0 = _terms(d)
+    return omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
+
+
+def speed_squared(theta, A, Bd, P0, k, theta_bar, M, order: int = 0):
+    """ω²(θ) = N(θ)/G(θ) along an equilibrium curve, N = M − k (θ − θ̄) (the model notes), or its θ-derivative.
+
+    Where G = 0 the result is ±inf or NaN; callers mask those.
+    """
+    G = centrifugal_G(theta, A, Bd, P0)
+    N = M - k * (theta - theta_bar)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if order == 0:
+            return N / G
+        return (-k * G - N * centrifugal_G(theta, A, Bd, P0, order=1)) / (G * G)
 
 
 def acceleration(theta, theta_dot, omega, d: Design):
     """θ'' from eq. 10 (eq. 11 when the design has no followers)."""
-    return acceleration_terms(
-        theta, theta_dot, omega, inertia_A(d), centrifugal_B(d), follower_inertia_0(d),
-        d.c, d.k, d.theta_bar, d.moment,
-    )
+    A, Bd, P0 = _terms(d)
+    return acceleration_terms(theta, theta_dot, omega, A, Bd, P0, d.c, d.k, d.theta_bar, d.moment)

@@ -8,28 +8,24 @@ from __future__ import annotations
 import functools
 import math
 
-DIMENSIONS = {
-    # name: (pint target unit, SI unit shown to users)
-    "mass": ("kg", "kg"),
-    "length": ("m", "m"),
-    "inertia": ("kg * m**2", "kg*m^2"),
-    "angle": ("rad", "rad"),
-    "angular_speed": ("rad / s", "rad/s"),
-    "stiffness": ("N * m / rad", "N*m/rad"),
-    "damping": ("N * m * s / rad", "N*m*s/rad"),
-    "moment": ("N * m", "N*m"),
-    "time": ("s", "s"),
-    "dimensionless": ("dimensionless", "1"),
-}
+from ..errors import QuantityError
+from ..model.parameters import SI_UNITS
 
-RPM = math.pi / 30.0
-"""1 rpm in rad/s."""
+PINT_UNITS = {
+    "mass": "kg",
+    "length": "m",
+    "inertia": "kg * m**2",
+    "angle": "rad",
+    "angular_speed": "rad / s",
+    "stiffness": "N * m / rad",
+    "damping": "N * m * s / rad",
+    "moment": "N * m",
+    "time": "s",
+    "dimensionless": "dimensionless",
+}
+"""The SI unit of each dimension in pint's spelling."""
 MAX_GRID = 100_000
 """The most values a START:STOP:STEP grid may have."""
-
-
-class QuantityError(ValueError):
-    """A value that is not a number of the expected dimension."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -62,7 +58,7 @@ def _to_si(value: object, dimension: str) -> float:
         return float(text)
     except ValueError:
         pass
-    target, si = DIMENSIONS[dimension]
+    target, si = PINT_UNITS[dimension], SI_UNITS[dimension]
     ureg = unit_registry()
     try:
         q = ureg.Quantity(text)

@@ -1,12 +1,11 @@
-"""The PNG of a stability map (matplotlib is imported here only, when a map is drawn)."""
+"""The figure of a stability map (map.png)."""
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
-from .plots import DISPLAY, _figure, axis_label, display_value, save_figure
-from .stability_map import StabilityMap
+from ..analyses.stability_map import StabilityMap
+from .common import axis_label, display_value, figure, plain, scale, symbol
 
 PASS_COLOR, FAIL_COLOR = "#2ca02c", "#d62728"
 SHADE_ALPHA = 0.28
@@ -21,15 +20,15 @@ def envelope_text(smap: StabilityMap) -> str:
             f"θ in {math.degrees(env.theta_min):.4g}°..{math.degrees(env.theta_max):.4g}°")
 
 
-def plot_map(smap: StabilityMap, path: str | Path, title: str) -> None:
+def plot_map(smap: StabilityMap, title: str):
     """Pass/fail regions shaded from the grid, fold curves solid, cusps marked, Λδ = 1 dashed."""
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    fx, fy = DISPLAY[smap.x.param][1], DISPLAY[smap.y.param][1]
+    fx, fy = scale(smap.x.param), scale(smap.y.param)
     g = smap.grid
-    fig = _figure(figsize=(8.5, 6.5), layout="constrained")
+    fig = figure(figsize=(8.5, 6.5), layout="constrained")
     ax = fig.add_subplot()
     ax.pcolormesh(g.x * fx, g.y * fy, g.passed.astype(float), shading="nearest",
                   cmap=ListedColormap([FAIL_COLOR, PASS_COLOR]), vmin=0.0, vmax=1.0,
@@ -59,7 +58,7 @@ def plot_map(smap: StabilityMap, path: str | Path, title: str) -> None:
     ax.set_ylabel(axis_label(smap.y.param))
     ax.grid(True, alpha=0.3)
     folds_at = "" if smap.folds.omega is None else f"; folds at ω = {display_value('omega', smap.folds.omega)}"
-    ax.set_title(f"{title}: stability map in ({DISPLAY[smap.x.param][0]}, {DISPLAY[smap.y.param][0]})\n"
+    ax.set_title(f"{plain(title)}: stability map in ({symbol(smap.x.param)}, {symbol(smap.y.param)})\n"
                  f"envelope {envelope_text(smap)}{folds_at}", fontsize=10)
-    save_figure(fig, path)
+    return fig
 

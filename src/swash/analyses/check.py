@@ -1,0 +1,188 @@
+"""The operating-envelope check, vectorised over designs (closed form of ω² along a branch).
+
+Along an equilibrium curve of eq. 10/11 the speed has a closed form: with the centrifugal
+term G(θ) of :func:`swash.model.centrifugal_G` and the load N(θ) = M − k (θ − θ̄),
+
+    ω²(θ) = N(θ) / G(θ)                                   (the model notes, "Equilibria")
+
+The operating branch starts at rest at θs, where N(θs) = 0 (θs = θ̄ + M/k), and is followed
+in θ in the direction in which ω² grows, up to the first of: a fold (dω²/dθ = 0, where
+f_θ = −G dω²/dθ vanishes: the plate jumps), a pole (G = 0, ω → ∞) or the end of the
+model's range. Before that event ω² grows monotonically, the branch is stable
+(f_θ > 0) and θ moves monotonically, so the envelope test reduces to a few root
+solves, done for many designs at once. When G(θs) = 0 the branch is θ ≡ θs (as θ = 0
+for θ̄ = 0, M = 0), stable while f_θ = ω² G'(θs) + k > 0: it loses stability at a
+branch point. This criterion is the project's own (the model notes, "The envelope check").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model import Coefficients, Design
+from .envelope import Envelope
+from .operating_branch import GRID, OperatingBranch, return_speeds
+from .results import Source
+
+CHUNK = 2048
+"""Designs per vectorised block (keeps the work arrays near a few MB)."""
+
+REASONS = ("fold", "loses_stability", "leaves_window", "outside_window")
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The verdict of one design over one envelope (SI units; None where it does not apply).
+
+    ``fail_speed`` is the first speed at which the design fails and ``reason`` why; the
+    operating branch ends at ``critical_speed`` (``critical_type`` "fold", or "branch_point"
+    where θ ≡ θs loses stability), at any speed; ``margin`` = critical_speed − omega_max;
+    ``return_speed`` is where a run back down returns to it, ``min_stiffness`` the least
+    f_θ(θ*) along the operating branch inside the envelope.
+    """
+
+    passed: bool
+    reason: str | None
+    fail_speed: float | None
+    fail_theta: float | None
+    theta_at_min: float | None
+    theta_at_max: float | None
+    critical_type: str | None
+    critical_speed: float | None
+    critical_theta: float | None
+    margin: float | None
+    min_stiffness: float | None
+    return_speed: float | None
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """One design's check over its envelope, with the suggestions of ``--suggest`` if asked."""
+
+    envelope: Envelope
+    result: CheckResult
+    suggestions: dict | None = None
+    source: Source = field(default_factory=Source)
+
+    @property
+    def passed(self) -> bool:
+        return self.result.passed
+
+    def as_dict(self) -> dict:
+        out = self.source.as_dict() | {"envelope": self.envelope.as_dict()} | self.result.as_dict()
+        if self.suggestions is not None:
+            out["suggestions"] = self.suggestions
+        return out
+
+
+def _failures(b: OperatingBranch, env: Envelope, t_min: np.ndarray):
+    """The first failure of each design: reason, speed and angle (the earliest candidate wins)."""
+    n, ts, trivial, d = len(b.C), b.ts, b.trivial, b.d
+    edge = np.where(d > 0, env.theta_max, env.theta_min)  # the window edge θ moves towards
+    with np.errstate(invalid="ignore"):
+        edge_w = np.sqrt(b.w2(edge))
+    reaches_edge = ((edge - ts) * d >= 0) & ((b.reach_t - edge) * d > 0)
+    edge_w = np.where(reaches_edge, edge_w, np.inf)
+    dgs = b.G(ts, 1)  # trivial branch θ ≡ θs: loses stability where ω² G'(θs) + k = 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        bp_w = np.where(trivial & (dgs < 0), np.sqrt(-b.C.k / dgs), np.inf)
+
+    def inside(t):
+        return (t >= env.theta_min) & (t <= env.theta_max)
+
+    cand_w = np.stack([
+        np.where(trivial, np.inf, np.where(b.has_fold & (b.fold_w <= env.omega_max), b.fold_w, np.inf)),
+        np.where(trivial & (bp_w <= env.omega_max), bp_w, np.inf),
+        np.where(trivial, np.where(inside(ts), np.inf, env.omega_min), np.where(edge_w <= env.omega_max, edge_w, np.inf)),
+    ])
+    cand_t = np.stack([b.fold_t, ts, np.where(trivial, ts, edge)])
+    start_out = np.where(trivial, ~inside(ts), ~np.isnan(t_min) & ~inside(np.where(np.isnan(t_min), ts, t_min)))
+    first = np.argmin(cand_w, axis=0)
+    w_first = cand_w[first, np.arange(n)]
+    failed = np.isfinite(w_first) | start_out
+    names = np.array(["fold", "loses_stability", "leaves_window"], dtype=object)
+    reason = np.where(start_out, "outside_window", np.where(failed, names[first], None))
+    fail_w = np.where(start_out, env.omega_min, np.where(failed, np.maximum(w_first, env.omega_min), np.nan))
+    fail_t = np.where(start_out, np.where(trivial, ts, t_min), np.where(failed, cand_t[first, np.arange(n)], np.nan))
+    return reason, fail_w, fail_t, failed, start_out, bp_w, dgs
+
+
+def _least_stiffness(b: OperatingBranch, env: Envelope, t_min, t_max, failed, start_out, fail_w, reason, dgs):
+    """The smallest f_θ on the operating branch from omega_min up to the failure (or omega_max):
+    at the grid points of the monotone part and at both ends."""
+    k = b.C.k
+    w_top = np.where(failed & ~start_out, np.minimum(fail_w, env.omega_max), env.omega_max)
+    t_top = np.where(failed & ~start_out, b.theta_at(w_top), t_max)
+    j_end = np.minimum(np.minimum(b.jf, b.jp), GRID - 1)
+    w2 = b.w2_grid
+    on_way = (np.arange(GRID)[None, :] <= j_end[:, None]) & (w2 >= env.omega_min**2) & (w2 <= w_top[:, None] ** 2)
+    grid_stiff = np.where(on_way, w2 * b.G(b.th, 1) + k[:, None], np.inf)
+    ends = [b.stiffness(env.omega_min, t_min), b.stiffness(w_top, t_top)]
+    least = np.nanmin(np.stack([grid_stiff.min(axis=1), *[np.where(np.isnan(e), np.inf, e) for e in ends]]), axis=0)
+    trivial_least = np.minimum(env.omega_min**2 * dgs, np.minimum(w_top, env.omega_max) ** 2 * dgs) + k
+    least = np.where(b.trivial, trivial_least, least)
+    least = np.where((reason == "fold") | (reason == "loses_stability"), 0.0, least)
+    return np.where(np.isfinite(least) & ~start_out, least, np.nan)
+
+
+def _check_block(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
+    b = OperatingBranch(C)
+    ts, trivial = b.ts, b.trivial
+    t_min, t_max = b.theta_at(env.omega_min), b.theta_at(env.omega_max)
+    reason, fail_w, fail_t, failed, start_out, bp_w, dgs = _failures(b, env, t_min)
+    folded = b.has_fold & (b.fold_w <= env.omega_max)
+    return {
+        "passed": ~failed,
+        "reason": reason,
+        "fail_speed": fail_w,
+        "fail_theta": fail_t,
+        "theta_at_min": np.where(trivial, ts, t_min),
+        "theta_at_max": np.where(trivial, np.where(bp_w > env.omega_max, ts, np.nan), t_max),
+        "critical_type": np.where(trivial, np.where(np.isfinite(bp_w), "branch_point", None),
+                                  np.where(b.has_fold, "fold", None)),
+        "critical_speed": np.where(trivial, np.where(np.isfinite(bp_w), bp_w, np.nan), b.fold_w),
+        "critical_theta": np.where(trivial, np.where(np.isfinite(bp_w), ts, np.nan), b.fold_t),
+        "margin": np.where(trivial, bp_w, b.fold_w) - env.omega_max,
+        "min_stiffness": _least_stiffness(b, env, t_min, t_max, failed, start_out, fail_w, reason, dgs),
+        "return_speed": return_speeds(b, folded),
+    }
+
+
+def check_arrays(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
+    """The envelope check for every design in C (see module doc); arrays of results."""
+    out = {key: [] for key in CheckResult.__dataclass_fields__}
+    for start in range(0, len(C), CHUNK):
+        part = _check_block(C.take(slice(start, start + CHUNK)), env)
+        for key in out:
+            out[key].append(part[key])
+    return {key: np.concatenate(v) for key, v in out.items()}
+
+
+def passes(C: Coefficients, env: Envelope) -> np.ndarray:
+    """Whether each design passes (the verdict alone)."""
+    return check_arrays(C, env)["passed"].astype(bool)
+
+
+def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
+    """The envelope check of each design (vectorised; see module doc). Needs k > 0 (callers check)."""
+    res = check_arrays(Coefficients.of(designs), env)
+    out = []
+    for i in range(len(designs)):
+        vals = {}
+        for key in CheckResult.__dataclass_fields__:
+            v = res[key][i]
+            if key == "passed":
+                vals[key] = bool(v)
+            elif key in ("reason", "critical_type"):
+                vals[key] = v
+            else:
+                v = float(v)
+                vals[key] = v if math.isfinite(v) else None
+        out.append(CheckResult(**vals))
+    return out

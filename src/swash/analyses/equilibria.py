@@ -1,0 +1,148 @@
+"""The equilibria a simulation is judged against: stable roots, rest points on stops,
+quasi-static tracks along ω(t), settling times and the default length of a run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model import Design, inertia_M2, static_moment, stiffness
+from ..model.parameters import theta_limit
+from ..numerics.roots import newton_bracketed
+from .speed_profile import SpeedProfile
+
+SETTLING_BAND = 0.02
+SETTLING_TIMES = 5.0
+"""The default run lasts this many 2 % settling times of the linearisation at the final speed."""
+UNDAMPED_PERIODS = 20.0
+DEFAULT_T_END = 10.0
+NEWTON_ITERATIONS = 30
+JUMP = math.radians(5.0)
+"""A tracked equilibrium that moves more than this between two samples has vanished."""
+SCAN_POINTS = 7201
+"""Points of the scan for the roots of the static moment over the model's range of θ."""
+
+
+def stable_equilibria(d: Design, omega: float) -> np.ndarray:
+    """All stable roots of f(θ) at speed ω in the model's range (scan and Newton)."""
+    lim = theta_limit(d.has_followers)
+    th = np.linspace(-lim, lim, SCAN_POINTS)
+    f = static_moment(th, omega, d)
+    roots = []
+    for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
+        r = _newton(d, omega, 0.5 * (th[i] + th[i + 1]), th[i], th[i + 1])
+        if r is not None and stiffness(r, omega, d) > 0:
+            roots.append(r)
+    roots += [float(t) for t in th[f == 0.0] if stiffness(t, omega, d) > 0]
+    return np.array(sorted(roots))
+
+
+def _newton(d: Design, omega: float, x: float, lo: float = -math.inf, hi: float = math.inf) -> float | None:
+    """A root of the static moment near x (safeguarded inside [lo, hi])."""
+    return newton_bracketed(lambda t: static_moment(t, omega, d), lambda t: stiffness(t, omega, d), x, lo, hi,
+                            maxit=NEWTON_ITERATIONS, ftol=1e-10 * (1.0 + abs(d.k)))
+
+
+def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np.ndarray:
+    """Where the plate can come to rest: stable equilibria between the stops, and a stop
+    itself where the net moment presses the plate onto it."""
+    roots = stable_equilibria(d, omega)
+    if stop is None:
+        return roots
+    lo, hi = stop
+    inside = [r for r in roots if lo <= r <= hi]
+    if math.isfinite(lo) and static_moment(lo, omega, d) > 0:  # θ'' < 0 at rest on the lower stop
+        inside.append(lo)
+    if math.isfinite(hi) and static_moment(hi, omega, d) < 0:
+        inside.append(hi)
+    return np.array(sorted(inside))
+
+
+def nearest_stable(d: Design, omega: float, theta: float) -> float | None:
+    roots = stable_equilibria(d, omega)
+    return None if not len(roots) else float(roots[np.argmin(np.abs(roots - theta))])
+
+
+def track_equilibrium(d: Design, t: np.ndarray, omega: np.ndarray, theta0: float, start: float | None = None):
+    """Follow the stable equilibrium nearest θ0 at ω(0) (or ``start``) quasi-statically along ω(t).
+
+    Returns (θ* at the end or None, speed and time where the branch vanished or None).
+    """
+    x = nearest_stable(d, float(omega[0]), theta0) if start is None else start
+    if x is None:
+        return None, float(omega[0]), float(t[0])
+    for ti, wi in zip(t[1:], omega[1:]):
+        y = _newton(d, float(wi), x)
+        if y is None or abs(y - x) > JUMP or stiffness(y, float(wi), d) <= 0:
+            return None, float(wi), float(ti)
+        x = y
+    return x, None, None
+
+
+def linear_settling_time(d: Design, omega: float, theta: float) -> float | None:
+    """2 % settling time of M2 ξ'' + c ξ' + f_θ ξ = 0 at θ (None when undamped or unstable)."""
+    m2 = inertia_M2(theta, d)
+    kk = stiffness(theta, omega, d)
+    if kk <= 0 or d.c <= 0:
+        return None
+    s = np.roots([m2, d.c, kk])
+    rate = float(np.min(-s.real))
+    return math.log(1.0 / SETTLING_BAND) / rate
+
+
+def default_t_end(d: Design, profile: SpeedProfile, theta0: float) -> float:
+    """Long enough to settle: the profile's end plus five 2 % settling times at the final speed."""
+    eq = nearest_stable(d, profile.final, theta0)
+    if eq is None:
+        return max(profile.end, DEFAULT_T_END)
+    ts = linear_settling_time(d, profile.final, eq)
+    if ts is None:  # undamped: a number of periods of the small oscillation
+        m2 = inertia_M2(eq, d)
+        kk = stiffness(eq, profile.final, d)
+        period = 2 * math.pi * math.sqrt(m2 / kk) if kk > 0 else DEFAULT_T_END
+        return profile.end + UNDAMPED_PERIODS * period
+    return profile.end + SETTLING_TIMES * ts
+
+
+class EquilibriumCache:
+    """Stable equilibria and quasi-static tracks per design, shared by the runs of a batch."""
+
+    def __init__(self, profile: SpeedProfile, t_eval: np.ndarray):
+        self.profile = profile
+        self.t = t_eval
+        self.omega = profile(t_eval)
+        self._roots: dict = {}
+        self._tracks: dict = {}
+
+    def roots(self, key: int, d: Design, omega: float, stop=None) -> np.ndarray:
+        if (key, omega, stop) not in self._roots:
+            self._roots[key, omega, stop] = rest_points(d, omega, stop)
+        return self._roots[key, omega, stop]
+
+    def nearest(self, key: int, d: Design, omega: float, theta: float, stop=None) -> float | None:
+        r = self.roots(key, d, omega, stop)
+        return None if not len(r) else float(r[np.argmin(np.abs(r - theta))])
+
+    def track(self, key: int, d: Design, theta0: float, n: int):
+        """Follow the stable equilibrium nearest θ0 at ω(0) along ω(t) up to sample n."""
+        start = self.nearest(key, d, float(self.omega[0]), theta0)
+        if start is None:
+            return None, float(self.omega[0]), float(self.t[0])
+        if (key, start, n) not in self._tracks:
+            w = self.omega[:n]
+            moving = np.r_[True, np.diff(w) != 0.0]  # only where ω changes
+            self._tracks[key, start, n] = track_equilibrium(d, self.t[:n][moving], w[moving], start, start)
+        return self._tracks[key, start, n]
+
+
+RAMP_ALLOWANCES = 4.0
+"""A ramp with no duration lasts the whole run: this many settling allowances at its final speed."""
+
+
+def whole_run_ramp(designs: list[Design], omega0: float, omega1: float, thetas: list[float | None]) -> SpeedProfile:
+    """A linear ramp over the whole run when neither its duration nor the end time is given."""
+    final = SpeedProfile.constant(omega1)
+    allowance = max(default_t_end(d, final, d.theta_bar if th is None else th) for d in designs for th in thetas)
+    return SpeedProfile.ramp(omega0, omega1, RAMP_ALLOWANCES * allowance)

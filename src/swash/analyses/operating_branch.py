@@ -1,0 +1,153 @@
+"""The operating branch of many designs at once, followed through ω²(θ) = N(θ)/G(θ).
+
+N(θ) = M − k (θ − θ̄) is the load and G(θ) the centrifugal term (the model notes,
+"The envelope check"). Everything is vectorised over designs: 1-D arrays hold one value
+per design, 2-D arrays (designs, points) a grid of θ per design.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import Coefficients, centrifugal_G
+from ..numerics.roots import bisect
+
+GRID = 361
+"""Points of the march in θ over half a turn (0.5° apart); events are then refined by bisection."""
+TRIVIAL_RTOL = 1e-13
+"""|G(θs)| below this times the size of its terms: the branch is θ ≡ θs."""
+PROBE = 1e-6
+"""The step [rad] that tells which way ω² falls from a landing point."""
+
+
+def first_true(mask: np.ndarray) -> np.ndarray:
+    """Index of the first True per row, or -1."""
+    idx = np.argmax(mask, axis=1)
+    return np.where(mask.any(axis=1), idx, -1)
+
+
+def _col(x, t):
+    return x[:, None] if np.ndim(t) == 2 and np.ndim(x) == 1 else x
+
+
+class Load:
+    """G, N, ω² = N/G and the fold function of a block of designs (see module doc)."""
+
+    def __init__(self, C: Coefficients):
+        self.C = C
+        self.P = C.P0 if C.has_tan_terms else 0.0  # no followers: G without its tan terms
+
+    def take(self, rows) -> Load:
+        return Load(self.C.take(rows))
+
+    def G(self, t, order: int = 0):
+        C = self.C
+        return centrifugal_G(t, _col(C.A, t), _col(C.Bd, t), _col(self.P, t), order)
+
+    def N(self, t):
+        C = self.C
+        return _col(C.M, t) - _col(C.k, t) * (t - _col(C.theta_bar, t))
+
+    def w2(self, t):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.N(t) / self.G(t)
+
+    def fold_function(self, t):
+        """N' G − N G' (N' = −k): zero where dω²/dθ = 0, a fold of an equilibrium curve."""
+        return -_col(self.C.k, t) * self.G(t) - self.N(t) * self.G(t, 1)
+
+    def stiffness(self, w, t):
+        """f_θ = ω² G'(θ) + k on an equilibrium curve."""
+        return w**2 * self.G(t, 1) + _col(self.C.k, t)
+
+    def rest(self):
+        """θs, where N(θs) = 0: the state at rest (ω = 0)."""
+        return self.C.theta_bar + self.C.M / self.C.k
+
+
+class OperatingBranch(Load):
+    """The branch from rest at θs, marched in the direction in which ω² grows (module doc)."""
+
+    def __init__(self, C: Coefficients):
+        super().__init__(C)
+        self.ts = self.rest()
+        g_s = self.G(self.ts)
+        self.trivial = np.abs(g_s) <= TRIVIAL_RTOL * (np.abs(C.A) + np.abs(C.Bd) + np.abs(C.P0))
+        self.d = np.where(g_s > 0, -1.0, 1.0)  # ω² grows where (θ − θs) has the sign of −G(θs)
+        self.span = np.where(self.d > 0, C.limit - self.ts, self.ts + C.limit)  # to the limit, marching
+        self._march()
+
+    def _march(self):
+        """θ_j = θs + d s_j up to the model's limit; the first fold or pole on the way."""
+        rows = np.arange(len(self.C))
+        th = self.ts[:, None] + self.d[:, None] * (np.linspace(0.0, 1.0, GRID)[None, :] * self.span[:, None])
+        G = self.G(th)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w2 = self.N(th) / np.where(G == 0.0, np.nan, G)
+        w2[:, 0] = 0.0
+        stop_fold = np.diff(w2, axis=1) < 0.0  # ω² stops growing: a fold within the last two intervals
+        stop_pole = np.diff(np.sign(G), axis=1) != 0  # G changes sign: ω → ∞ (or 0/0 at θs)
+        stop_pole[:, 0] = False
+        big = GRID + 1
+        jf, jp = first_true(stop_fold), first_true(stop_pole)
+        self.jf, self.jp = np.where(jf < 0, big, jf), np.where(jp < 0, big, jp)
+        self.has_fold = (self.jf < self.jp) & (self.jf < big) & ~self.trivial
+        self.th, self.w2_grid = th, w2
+        jf_c = np.clip(self.jf, 1, GRID - 2)
+        self.fold_t = np.where(self.has_fold, bisect(self.fold_function, th[rows, jf_c - 1], th[rows, jf_c + 1]), np.nan)
+        with np.errstate(invalid="ignore"):
+            self.fold_w = np.where(self.has_fold, np.sqrt(self.w2(self.fold_t)), np.nan)
+        jp_c = np.clip(self.jp, 0, GRID - 2)  # the pole, where G changes sign between grid points
+        pole_t = bisect(self.G, th[rows, jp_c], th[rows, jp_c + 1])
+        pole = self.jp < big
+        self.reach_t = np.where(self.has_fold, self.fold_t, np.where(pole, pole_t, self.ts + self.d * self.span))
+        self.reach_w = np.where(self.has_fold, self.fold_w, np.where(pole, np.inf, np.sqrt(np.abs(w2[rows, -1]))))
+
+    def theta_at(self, w) -> np.ndarray:
+        """θ on the monotone part where ω² = w² (a speed per design; NaN beyond its reach)."""
+        target = np.broadcast_to(np.asarray(w, dtype=float), self.ts.shape) ** 2
+        ok = target < self.reach_w**2
+        hi = np.where(ok, self.reach_t, self.ts)
+
+        def fn(t):
+            return np.where(t == self.ts, -target, self.w2(t) - target)
+
+        t = bisect(fn, self.ts.copy(), hi)
+        return np.where(target == 0.0, self.ts, np.where(ok, t, np.nan))
+
+
+def return_speeds(b: OperatingBranch, folded: np.ndarray) -> np.ndarray:
+    """Where a run back down returns: the fold of the branch the plate jumped to.
+
+    Past the fold the plate moves on in direction d to the next root of f at the fold
+    speed; following that branch down in speed, its own fold is the return speed.
+    Vectorised over the designs that fold.
+    """
+    out = np.full(len(b.C), np.nan)
+    rows = np.flatnonzero(folded)
+    if not len(rows):
+        return out
+    sub = b.take(rows)
+    d, t0, w = b.d[rows], b.fold_t[rows], b.fold_w[rows]
+    lim = sub.C.limit
+    end = np.where(d > 0, lim, -lim)
+    t = t0[:, None] + np.linspace(0.0, 1.0, GRID)[None, 1:] * (end - t0)[:, None]
+    f = (w * w)[:, None] * sub.G(t) - sub.N(t)
+    j = first_true(np.sign(f[:, 1:]) != np.sign(f[:, :-1]))
+    landed = j >= 0
+    n = len(rows)
+    r = np.arange(n)
+    t_land = t[r, np.clip(j, 0, GRID - 2)]
+    probe = sub.w2(t_land + d * PROBE) - sub.w2(t_land)  # march from the landing root where ω² falls
+    back = np.where(probe < 0, d, -d)
+    stop = np.where(back == d, end, t0)
+    tt = t_land[:, None] + np.linspace(0.0, 1.0, GRID)[None, :] * (stop - t_land)[:, None]
+    dw = np.diff(sub.w2(tt), axis=1)
+    turn = first_true((dw > 0) & np.isfinite(dw))
+    ok = landed & (turn >= 0)
+    jt = np.clip(turn, 1, GRID - 2)
+    tr = bisect(sub.fold_function, tt[r, jt - 1], tt[r, jt + 1])
+    wr2 = sub.w2(tr)
+    good = ok & (wr2 > 0) & np.isfinite(wr2)
+    out[rows[good]] = np.sqrt(wr2[good])
+    return out

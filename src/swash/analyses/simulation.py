@@ -1,0 +1,244 @@
+"""Time simulation of eq. 10/11 for batches of designs and initial states.
+
+The swash plate layer over :mod:`swash.numerics.integrate`: the right-hand side built
+from each design's coefficients under a speed profile ω(t), stroke stops, and the summary
+an engineer reads (settling, overshoot, the equilibrium the run ends on and whether it
+left the branch it started on; see :mod:`.equilibria`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model import Coefficients, Design, acceleration_terms
+from ..model.parameters import FOLLOWER_THETA_LIMIT
+from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
+from .results import Source, Table
+from .speed_profile import SpeedProfile
+
+STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
+LIMIT_MESSAGE = (f"|θ| reached {math.degrees(FOLLOWER_THETA_LIMIT):.3g}° at t = {{t:.6g}} s: sec⁴θ grows without "
+                 "bound, eq. 10 no longer holds")
+
+
+@dataclass
+class Summary:
+    """What one run did (SI). ``equilibrium`` is the stable equilibrium at the final speed
+    nearest the final state; ``tracked`` the equilibrium followed quasi-statically from the
+    start, None where it vanished at ``branch_lost_speed`` (a fold: the plate jumps)."""
+
+    final_theta: float
+    min_theta: float
+    max_theta: float
+    overshoot: float | None
+    settling_time: float | None
+    equilibrium: float | None
+    tracked: float | None
+    branch_lost_speed: float | None
+    branch_lost_time: float | None
+    settled: bool
+    on_tracked_branch: bool
+    status: str
+    message: str
+    impacts: int
+
+
+@dataclass
+class Run:
+    """How a batch was run: the speed profile, its end time and where that came from."""
+
+    profile: SpeedProfile
+    t_end: float
+    t_end_source: str
+
+
+@dataclass
+class Trajectory:
+    """One run: samples on a uniform grid, its summary, impacts and sticking intervals."""
+
+    design: Design
+    theta0: float
+    theta_dot0: float
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    omega: np.ndarray
+    summary: Summary
+    impacts: list = field(default_factory=list)
+    sticking: list = field(default_factory=list)
+    stops: tuple[float, float] | None = None
+    run: Run | None = None
+    source: Source = field(default_factory=Source)
+
+    @property
+    def displacement(self) -> np.ndarray | None:
+        """Displacement per revolution n π d²/4 · 2 r tan θ (m³) when the design gives a bore."""
+        d = self.design
+        if d.bore is None or not d.has_followers:
+            return None
+        return d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(self.theta)
+
+    def as_dict(self) -> dict:
+        """The run's row of `swash simulate --json` (SI)."""
+        s, run = self.summary, self.run
+        return self.source.as_dict() | {
+            "theta0": self.theta0,
+            "theta_dot0": self.theta_dot0,
+            "t_end": run.t_end,
+            "t_end_source": run.t_end_source,
+            "omega_profile": run.profile.description,
+            "omega_final": float(self.omega[-1]),
+            "status": s.status,
+            "message": s.message,
+            "final_theta": s.final_theta,
+            "min_theta": s.min_theta,
+            "max_theta": s.max_theta,
+            "overshoot": s.overshoot,
+            "settling_time": s.settling_time,
+            "equilibrium": s.equilibrium,
+            "settled": s.settled,
+            "tracked_equilibrium": s.tracked,
+            "on_tracked_branch": s.on_tracked_branch,
+            "branch_lost_speed": s.branch_lost_speed,
+            "branch_lost_time": s.branch_lost_time,
+            "impacts": [{"t": i.t, "theta": i.q, "theta_dot_before": i.q_dot_before, "theta_dot_after": i.q_dot_after,
+                         "stop": i.stop} for i in self.impacts],
+            "sticking": [[a, b] for a, b in self.sticking],
+        }
+
+
+def trajectory_table(runs: list[Trajectory]) -> Table:
+    """trajectory.csv of one spec's runs: t, theta, theta_dot, omega [, displacement], with a
+    leading theta0 column when there are several initial angles (SI)."""
+    grid = len(runs) > 1
+    bore = runs[0].displacement is not None
+    columns = (["theta0"] if grid else []) + ["t", "theta", "theta_dot", "omega"] + (["displacement"] if bore else [])
+
+    def rows():
+        for run in runs:
+            lead = (run.theta0,) if grid else ()
+            disp = run.displacement
+            for j in range(len(run.t)):
+                tail = (float(disp[j]),) if bore else ()
+                yield lead + (float(run.t[j]), float(run.theta[j]), float(run.theta_dot[j]), float(run.omega[j])) + tail
+
+    return Table(columns, rows())
+
+
+def summarise(d: Design, key: int, cache: EquilibriumCache, t, theta, omega, theta0: float, status: str,
+              message: str, impacts: int, t_settle_from: float, stop=None) -> Summary:
+    """The summary of one run (see :class:`Summary`)."""
+    eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop)
+    tracked, lost_w, lost_t = cache.track(key, d, theta0, len(t))
+    overshoot = settling = None
+    settled = False
+    if eq is not None:
+        change = eq - theta0
+        scale = max(abs(change), math.radians(1.0))
+        band = SETTLING_BAND * scale
+        err = np.abs(theta - eq)
+        after = t >= t_settle_from
+        outside = np.flatnonzero(after & (err > band))
+        settled = bool(err[-1] <= band and status == "finished")
+        if settled:
+            settling = float(t[outside[-1] + 1]) if len(outside) else float(t[np.argmax(after)])
+        past = (theta - eq) * np.sign(change) if change != 0 else np.abs(theta - eq)
+        overshoot = float(max(0.0, past[after].max()) / scale) if after.any() else 0.0
+    on_tracked = bool(settled and tracked is not None and abs(tracked - eq) < 1e-6)
+    return Summary(
+        final_theta=float(theta[-1]), min_theta=float(theta.min()), max_theta=float(theta.max()),
+        overshoot=overshoot, settling_time=settling, equilibrium=eq, tracked=tracked,
+        branch_lost_speed=lost_w, branch_lost_time=lost_t, settled=settled, on_tracked_branch=on_tracked,
+        status=status, message=message, impacts=impacts,
+    )
+
+
+def _stop_rows(stops, di):
+    from ..numerics.integrate import Stops
+
+    if stops is None or all(s is None for s in stops):
+        return None
+    per = [stops[i] if stops[i] is not None else (-np.inf, np.inf, 0.0) for i in di]
+    return Stops(*(np.array(col, dtype=float) for col in zip(*per)))
+
+
+def _integrate(designs, di, y0, profile, t_eval, rtol, atol, stop_rows, progress):
+    """One vectorised batch of eq. 10/11 for the runs (design index di, initial state y0)."""
+    from ..numerics.integrate import integrate_batch
+
+    coef = Coefficients.of(designs)
+    terms = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
+    constant = bool(np.all(profile.omega == profile.omega[0]))
+    w_const = float(profile.omega[0])
+
+    def rhs(t, y, idx):
+        rows = coef.take(0 if len(designs) == 1 else di[idx])
+        w = w_const if constant else profile(t)
+        acc = acceleration_terms(y[:, 0], y[:, 1], w, *(getattr(rows, name) for name in terms))
+        return np.stack([y[:, 1], acc], axis=1)
+
+    limit = np.array([FOLLOWER_THETA_LIMIT if designs[i].has_followers else np.inf for i in di])
+    return integrate_batch(rhs, (0.0, float(t_eval[-1])), y0, t_eval, rtol=rtol, atol=atol, stops=stop_rows,
+                           q_limit=limit if np.isfinite(limit).any() else None, progress=progress)
+
+
+def simulate(
+    designs: list[Design],
+    profile: SpeedProfile,
+    *,
+    theta0: list[float] | None = None,
+    theta_dot0: float = 0.0,
+    t_end: float | None = None,
+    t_end_source: str = "given",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    samples: int = 2001,
+    stops: list[tuple[float, float, float] | None] | None = None,
+    sources: list[Source] | None = None,
+    progress=None,
+) -> list[Trajectory]:
+    """Integrate eq. 10/11 for every (design, θ0) pair in one vectorised batch.
+
+    θ0 defaults to each design's θ̄; ``stops`` gives (θ_min, θ_max, e) per design.
+    With followers and no stops a run ends when |θ| reaches 89.9° (the model's limit).
+    """
+    runs = [(i, th) for i, d in enumerate(designs) for th in (theta0 if theta0 is not None else [d.theta_bar])]
+    di = np.array([i for i, _ in runs])
+    if t_end is None:
+        t_end = max(default_t_end(designs[i], profile, th) for i, th in runs)
+    t_eval = np.linspace(0.0, t_end, samples)
+    y0 = np.array([[th, theta_dot0] for _, th in runs], dtype=float)
+    stop_rows = _stop_rows(stops, di)
+    res = _integrate(designs, di, y0, profile, t_eval, rtol, atol, stop_rows, progress)
+    batch = Run(profile, float(t_end), t_end_source)
+    omega = profile(res.t)
+    cache = EquilibriumCache(profile, res.t)
+    impacts_of: dict[int, list] = {}
+    for imp in res.impacts:
+        impacts_of.setdefault(imp.trajectory, []).append(imp)
+    sticking_of: dict[int, list] = {}
+    for j, a, b in res.sticking:
+        sticking_of.setdefault(j, []).append((a, b))
+    out = []
+    for r, (key, th0) in enumerate(runs):
+        d = designs[key]
+        n = int(res.n_valid[r])
+        t, theta, theta_dot = res.t[:n], res.y[r, 0, :n], res.y[r, 1, :n]
+        impacts = impacts_of.get(r, [])
+        status = STATUS_WORDS[int(res.status[r])]
+        message = res.message[r] if res.status[r] != 0 else ""
+        if res.status[r] == 1:
+            message = LIMIT_MESSAGE.format(t=res.t_final[r])
+        stop = None if stop_rows is None else (float(stop_rows.lo[r]), float(stop_rows.hi[r]))
+        if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
+            stop = None
+        summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end, stop)
+        out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
+                              sticking_of.get(r, []), stop, batch, sources[key] if sources else Source()))
+    return out
+
+
+__all__ = ["Run", "Summary", "Trajectory", "simulate", "summarise", "trajectory_table"]

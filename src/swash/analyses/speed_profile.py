@@ -1,0 +1,44 @@
+"""The shaft speed ω(t) of a simulation: constant, a linear ramp, or a table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.parameters import RPM
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """ω(t): constant, a linear ramp, or a table interpolated linearly (held at its ends)."""
+
+    t: np.ndarray
+    omega: np.ndarray
+    description: str
+
+    @classmethod
+    def constant(cls, omega: float) -> SpeedProfile:
+        return cls(np.array([0.0]), np.array([float(omega)]), f"constant {omega / RPM:.6g} rpm")
+
+    @classmethod
+    def ramp(cls, omega0: float, omega1: float, duration: float) -> SpeedProfile:
+        rpm = 1.0 / RPM
+        text = f"ramp {omega0 * rpm:.6g} to {omega1 * rpm:.6g} rpm over {duration:.6g} s"
+        return cls(np.array([0.0, float(duration)]), np.array([float(omega0), float(omega1)]), text)
+
+    @classmethod
+    def table(cls, t, omega, source: str) -> SpeedProfile:
+        return cls(np.asarray(t, float), np.asarray(omega, float), f"profile {source}")
+
+    def __call__(self, t):
+        return np.interp(t, self.t, self.omega)
+
+    @property
+    def end(self) -> float:
+        """Time after which ω no longer changes."""
+        return float(self.t[-1])
+
+    @property
+    def final(self) -> float:
+        return float(self.omega[-1])

@@ -1,0 +1,71 @@
+"""`swash bifurcate`: the bifurcation diagram of the equilibria in one parameter (eqs. 10-11)."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Optional
+
+import typer
+from rich.table import Table
+
+from .common import JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, wrote
+
+NAME = "bifurcate"
+FILES = ["branches.csv", "special_points.csv", "bifurcation.png"]
+
+
+@guarded(NAME)
+def command(
+    ctx: typer.Context,
+    specs: SpecArgs = None,
+    param: Annotated[
+        Optional[str], typer.Option("--param", help="omega, lambda, l, k, theta_bar, rho, mG, r, moment or mP",
+                                    show_default=False)
+    ] = None,
+    span: Annotated[Optional[str], typer.Option("--range", help="parameter range START:STOP (units allowed)",
+                                                show_default=False)] = None,
+    theta: Annotated[
+        Optional[str], typer.Option("--theta", "--theta-range", help="θ window START:STOP, e.g. -10deg:60deg",
+                                    show_default=False)
+    ] = None,
+    omega: Annotated[
+        Optional[str], typer.Option("--omega", help="fixed shaft speed of a non-ω sweep, e.g. 3000rpm", show_default=False)
+    ] = None,
+    out_dir: OutOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Bifurcation diagram of the equilibria in one parameter, by continuation (eqs. 10-11)."""
+    from .. import api
+
+    loaded = load_specs(ctx, specs)
+    files = targets(out_dir, json_out, loaded, FILES)
+    diagrams = [api.bifurcate(spec, param, span, theta, omega) for spec in loaded]
+    save(files, diagrams, contents)
+    if json_out:
+        print_json([d.as_dict() for d in diagrams])
+        return
+    for i, diagram in enumerate(diagrams):
+        show(diagram)
+        wrote(files, i)
+
+
+def contents(diagram):
+    from ..plots.bifurcation import plot_bifurcation
+
+    return diagram.tables(), {"bifurcation.png": plot_bifurcation(diagram, diagram.source.title)}
+
+
+def show(diagram) -> None:
+    from ..plots.common import axis_label, display_value
+
+    table = Table(title=cell(f"{diagram.source.title}: special points in {axis_label(diagram.param)}"))
+    table.add_column("type")
+    table.add_column(diagram.param, justify="right")
+    table.add_column("θ \\[deg]", justify="right")
+    for s in diagram.special_points:
+        table.add_row(s.type, display_value(diagram.param, s.param), f"{math.degrees(s.theta):.6g}")
+    if not diagram.special_points:
+        table.add_row("(none)", "-", "-")
+    out.print(table)
+    stable = sum(int(b.stable.any()) for b in diagram.branches)
+    say(f"{len(diagram.branches)} branches ({stable} with stable parts)")

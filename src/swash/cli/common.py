@@ -1,0 +1,157 @@
+"""What every `swash` command shares: consoles, the error guard, spec arguments, outputs and JSON.
+
+Exit codes: 0 ok, 1 the design fails what was asked, 2 bad input or usage, 3 an unexpected
+error (a bug in swash, never a verdict on the design).
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from ..errors import InputError, SpecError
+
+WIDE = 160
+"""Table width when the output is not a terminal (logs, CI), so columns are not folded."""
+out = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else WIDE)
+err = Console(stderr=True, highlight=False, emoji=False, width=None if sys.stderr.isatty() else WIDE)
+
+EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 3
+STDIN = "-"
+
+SpecArgs = Annotated[Optional[list[str]], typer.Argument(help="spec files (TOML or YAML); - for standard input",
+                                                         show_default=False)]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print only JSON on stdout")]
+OutOpt = Annotated[Optional[Path], typer.Option(
+    "--out", help="folder for the CSV and PNG outputs, created if missing (default swash-out; with --json, "
+    "files are written only when --out is given)", show_default=False)]
+DEFAULT_OUT = Path("swash-out")
+
+
+def out_folder(out_dir: Path | None, json_out: bool) -> Path | None:
+    """Where the files go: --out, else swash-out; with --json and no --out, nowhere (JSON only)."""
+    if out_dir is not None:
+        return out_dir
+    return None if json_out else DEFAULT_OUT
+
+
+def say(text: str) -> None:
+    """A line for people on stdout, shown verbatim (no markup)."""
+    out.print(text, markup=False)
+
+
+def warn(text: str) -> None:
+    err.print(text, markup=False)
+
+
+def guarded(name: str):
+    """Report expected errors on stderr, one line per problem, and exit 2; anything else is a bug (exit 3)."""
+
+    def wrap(command):
+        @functools.wraps(command)
+        def run(*args, **kwargs):
+            try:
+                return command(*args, **kwargs)
+            except (typer.Exit, typer.Abort, SystemExit):
+                raise
+            except SpecError as exc:
+                for line in exc.problems:
+                    warn(f"error: {line}")
+            except InputError as exc:
+                warn(f"error: {exc}")
+            except OSError as exc:  # an output that cannot be written: a path in the way, no permission, a full disk
+                where = f" {exc.filename}" if exc.filename else ""
+                warn(f"error: cannot write{where}: {exc.strerror or exc}")
+            except KeyboardInterrupt:
+                warn("interrupted")
+                raise typer.Exit(130) from None
+            except Exception as exc:  # noqa: BLE001 - the last line of defence
+                message = " ".join(str(exc).split())[:300]
+                warn(f"error: swash {name} failed unexpectedly ({type(exc).__name__}: {message}); this is a bug in "
+                     "swash, please report it with the command line and the spec")
+                raise typer.Exit(EXIT_BUG) from None
+            raise typer.Exit(EXIT_USAGE)
+
+        return run
+
+    return wrap
+
+
+def spec_paths(ctx: typer.Context, paths: list[str] | None) -> list[str]:
+    """The specs to read: the paths given, else standard input when it is not a terminal."""
+    if paths:
+        if paths.count(STDIN) > 1:
+            raise InputError("standard input (-) can be read only once")
+        return paths
+    if sys.stdin is not None and not sys.stdin.isatty():
+        return [STDIN]
+    warn(ctx.get_usage())
+    warn("error: give a spec file (or - to read one from standard input)")
+    raise typer.Exit(EXIT_USAGE)
+
+
+def load_specs(ctx: typer.Context, paths: list[str] | None):
+    """Load every spec, collecting the problems of all of them before failing."""
+    from ..io.spec_files import load_spec
+
+    specs, problems = [], []
+    for path in spec_paths(ctx, paths):
+        try:
+            specs.append(load_spec(path))
+        except SpecError as exc:
+            problems.extend(exc.problems)
+    if problems:
+        raise SpecError(problems)
+    return specs
+
+
+def targets(out_dir: Path | None, json_out: bool, specs, names: list[str]) -> list[dict[str, Path]] | None:
+    """Each spec's output files (plain names with one spec, prefixed by its stem with several),
+    or None when no files are to be written (see :func:`out_folder`)."""
+    from ..io.paths import output_files
+
+    folder = out_folder(out_dir, json_out)
+    return None if folder is None else output_files(folder, [s.source for s in specs], names)
+
+
+def save(files: list[dict[str, Path]] | None, results: list, contents) -> None:
+    """Write each result's files, ``contents(result)`` giving its (tables, figures): all whole, or none
+    at all. Nothing is drawn when ``files`` is None."""
+    if files is None:
+        return
+    from ..io.writers import csv_writer, png_writer, write_outputs
+
+    outputs = {}
+    for result, target in zip(results, files):
+        tables, figures = contents(result)
+        outputs |= {target[name]: csv_writer(table) for name, table in tables.items()}
+        outputs |= {target[name]: png_writer(fig) for name, fig in figures.items()}
+    write_outputs(outputs)
+
+
+def wrote(files: list[dict[str, Path]] | None, index: int) -> None:
+    if files is not None:
+        say("wrote " + ", ".join(str(p) for p in files[index].values()))
+
+
+def print_json(documents: list[dict]) -> None:
+    """--json: a list with one document per spec (or per row), strict JSON only on stdout."""
+    from ..io.writers import to_json
+
+    print(to_json(documents))
+
+
+def title(result) -> str:
+    """How tables and figures name a result's design (verbatim in tables: escape markup)."""
+    return result.source.title
+
+
+def cell(text: str) -> str:
+    """A user string inside a rich table, shown verbatim."""
+    return escape(text)

@@ -1,0 +1,125 @@
+"""`swash simulate`: time simulations of the swash angle under a speed profile (eq. 10/11)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.table import Table
+
+from .common import (
+    EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, out, print_json, save, say, targets, warn,
+    wrote,
+)
+
+NAME = "simulate"
+FILES = ["trajectory.csv", "trajectory.png"]
+PROGRESS_MIN = 50
+"""Batches of at least this many runs show a progress bar on a terminal."""
+SHOWN = 40
+"""Runs listed in the table (the first and last halves beyond this many)."""
+
+
+def with_progress(count: int, work):
+    """Run work(progress) with a progress bar on a terminal for long batches."""
+    if count < PROGRESS_MIN or not err.is_terminal:
+        return work(None)
+    from rich.progress import Progress
+
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task(f"{count} trajectories", total=1.0)
+        return work(lambda fraction: bar.update(task, completed=fraction))
+
+
+@guarded(NAME)
+def command(
+    ctx: typer.Context,
+    specs: SpecArgs = None,
+    omega: Annotated[
+        Optional[str], typer.Option("--omega", help="shaft speed 3000rpm, or a linear ramp 0rpm:6000rpm", show_default=False)
+    ] = None,
+    ramp_time: Annotated[Optional[float], typer.Option("--ramp-time", help="ramp duration [s] (default: the whole run)",
+                                                       show_default=False)] = None,
+    omega_profile: Annotated[
+        Optional[Path], typer.Option("--omega-profile", help="CSV with columns t [s] and rpm", show_default=False)
+    ] = None,
+    t_end: Annotated[Optional[float], typer.Option("--t-end", help="end time [s] (default: long enough to settle)",
+                                                   show_default=False)] = None,
+    theta0: Annotated[
+        Optional[str], typer.Option("--theta0", help="initial angle, or a grid -10deg:40deg:1deg (default θ̄)",
+                                    show_default=False)
+    ] = None,
+    theta_dot0: Annotated[float, typer.Option("--theta-dot0", help="initial angular velocity [rad/s]")] = 0.0,
+    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance")] = 1e-8,
+    atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
+    samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,
+    out_dir: OutOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Time simulation of the swash angle under a speed profile (eq. 10, eq. 11 without followers)."""
+    from .. import api
+    from ..io import options
+
+    loaded = load_specs(ctx, specs)
+    files = targets(out_dir, json_out, loaded, FILES)
+    angles = options.initial_angles("--theta0", theta0)
+    count = len(loaded) * (len(angles) if angles else 1)
+    runs = with_progress(count, lambda progress: api.simulate(
+        loaded, omega, profile=omega_profile, ramp_time=ramp_time, t_end=t_end, theta0=angles, theta_dot0=theta_dot0,
+        rtol=rtol, atol=atol, samples=samples, progress=progress))
+    per_spec = len(runs) // len(loaded)
+    groups = [runs[i * per_spec:(i + 1) * per_spec] for i in range(len(loaded))]
+    save(files, groups, contents)
+    rows = [run.as_dict() for run in runs]
+    if json_out:
+        print_json(rows)
+    else:
+        show(rows, runs[0].run)
+        for i in range(len(groups)):
+            wrote(files, i)
+    bad = [r for r in rows if r["status"] != "finished"]
+    for r in bad[:3]:
+        warn(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}")
+    if len(bad) > 3:
+        warn(f"error: {len(bad) - 3} more runs did not finish (see --json)")
+    if bad:
+        raise typer.Exit(EXIT_FAIL)
+
+
+def contents(runs):
+    from ..analyses.simulation import trajectory_table
+    from ..plots.simulation import plot_trajectories
+
+    return {"trajectory.csv": trajectory_table(runs)}, {"trajectory.png": plot_trajectories(runs, runs[0].source.title)}
+
+
+def _branch(r: dict) -> str:
+    from ..model.parameters import RPM
+
+    if r["branch_lost_speed"] is not None:
+        return f"left at {r['branch_lost_speed'] / RPM:.6g} rpm (t = {r['branch_lost_time']:.4g} s)"
+    return "followed" if r["on_tracked_branch"] else ("not settled" if not r["settled"] else "other")
+
+
+def show(rows: list[dict], run) -> None:
+    def deg(v):
+        return "-" if v is None else f"{math.degrees(v):.5g}"
+
+    table = Table(title=cell(f"Simulation: {run.profile.description}, t_end = {run.t_end:.4g} s ({run.t_end_source})"))
+    for col in ("spec", "θ0 \\[deg]", "final θ", "min θ", "max θ", "overshoot", "2 % settling \\[s]",
+                "equilibrium \\[deg]", "branch", "status"):
+        table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
+    shown = rows if len(rows) <= SHOWN else rows[:SHOWN // 2] + rows[-SHOWN // 2:]
+    for r in shown:
+        table.add_row(
+            cell(r["name"] or r["file"]), deg(r["theta0"]), deg(r["final_theta"]), deg(r["min_theta"]), deg(r["max_theta"]),
+            "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g} %",
+            "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
+            deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),
+            _branch(r), r["status"] + (f", {len(r['impacts'])} impacts" if r["impacts"] else ""),
+        )
+    out.print(table)
+    if len(rows) > SHOWN:
+        say(f"({len(rows) - SHOWN} more runs in --json)")

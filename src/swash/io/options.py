@@ -1,0 +1,161 @@
+"""Parsers of option strings: one per kind of input, each naming the option in its messages.
+
+A quantity ("3000rpm"), a span ("0rpm:1500rpm"), a grid ("-10deg:40deg:1deg"), a map axis
+("lambda:0.5:1.5"), a tolerance ("mG=2%", "l=0.1mm:uniform") and a speed-profile file.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..errors import InputError, QuantityError
+from ..model import Design
+from ..model.parameters import PARAMETERS, RPM, SWEEPABLE, VARIABLE, unknown
+from .units import grid, parse_span, to_si
+
+
+def _named(option: str, parse, *args, **kwargs):
+    try:
+        return parse(*args, **kwargs)
+    except QuantityError as exc:
+        raise InputError(f"{option}: {exc}") from None
+
+
+def quantity(option: str, text: str, dimension: str) -> float:
+    """One value with an optional unit."""
+    return _named(option, to_si, text, dimension)
+
+
+def span(option: str, text: str, dimension: str) -> tuple[float, float]:
+    """``START:STOP``, each with an optional unit."""
+    return _named(option, parse_span, text, dimension, step=False)
+
+
+def values_grid(option: str, text: str, dimension: str) -> list[float]:
+    """``START:STOP:STEP`` as its values (STOP included when reached to rounding)."""
+    start, stop, step = _named(option, parse_span, text, dimension, step=True)
+    return _named(option, grid, start, stop, step)
+
+
+def speed(option: str, text: str) -> float | tuple[float, float]:
+    """A shaft speed ("3000rpm") or a ramp between two ("0rpm:6000rpm")."""
+    if ":" in text:
+        return span(option, text, "angular_speed")
+    return quantity(option, text, "angular_speed")
+
+
+def initial_angles(option: str, text: str | None) -> list[float] | None:
+    """An angle, or a grid of them START:STOP:STEP."""
+    if text is None:
+        return None
+    if text.count(":") == 2:
+        return values_grid(option, text, "angle")
+    if ":" in text:
+        raise InputError(f"{option}: give an angle or a grid START:STOP:STEP; got {text!r}")
+    return [quantity(option, text, "angle")]
+
+
+def axis(option: str, text: str):
+    """A map axis ``P:LO:HI`` (LO and HI with optional units of P, e.g. ``omega:0rpm:1500rpm``)."""
+    from ..analyses.stability_map import Axis
+
+    name, sep, rest = text.partition(":")
+    name = name.strip()
+    if not sep:
+        raise InputError(f"{option}: give P:LO:HI, e.g. lambda:0.5:1.5; got {text!r}")
+    if name not in SWEEPABLE:
+        raise InputError(f"{option}: {unknown(name, SWEEPABLE)}")
+    lo, hi = span(option, rest, PARAMETERS[name].dimension)
+    return Axis(name, lo, hi)
+
+
+def nominal_value(design: Design, name: str) -> float:
+    return design.lam if name == "lambda" else float(getattr(design, name))
+
+
+def variation(text: str, design: Design, distribution: str = "normal"):
+    """``FIELD=SPREAD[:DISTRIBUTION]``: ``l=0.1mm``, ``mG=2%``, ``k=0.05 N*m/rad:uniform``."""
+    from ..analyses.tolerance import DISTRIBUTIONS, Variation
+
+    where = f"--vary {text!r}"
+    name, sep, rest = text.partition("=")
+    name, rest = name.strip(), rest.strip()
+    if not sep or not name or not rest:
+        raise InputError(f"{where}: expected FIELD=SPREAD[:{'|'.join(DISTRIBUTIONS)}], e.g. mG=2% or l=0.1mm")
+    if name not in VARIABLE:
+        raise InputError(f"{where}: unknown field {name!r}; allowed: {', '.join(VARIABLE)}")
+    if PARAMETERS[name].needs == "followers" and not design.has_followers:
+        raise InputError(f"{where}: {name} varies only in a spec with a [followers] table")
+    head, colon, tail = rest.rpartition(":")
+    if colon:
+        if tail.strip() not in DISTRIBUTIONS:
+            raise InputError(f"{where}: unknown distribution {tail.strip()!r}; allowed: {', '.join(DISTRIBUTIONS)}")
+        rest, distribution = head.strip(), tail.strip()
+    nominal = nominal_value(design, name)
+    if rest.endswith("%"):
+        try:
+            fraction = float(rest[:-1]) / 100.0
+        except ValueError:
+            raise InputError(f"{where}: {rest!r} is not a percentage such as 2%") from None
+        if not nominal and fraction:
+            raise InputError(f"{where}: a relative spread needs a nonzero nominal {name} (it is 0); "
+                             "give an absolute spread with units")
+        spread = abs(nominal) * fraction
+    else:
+        spread = quantity(where, rest, PARAMETERS[name].dimension)
+    if not (math.isfinite(spread) and spread >= 0.0):
+        raise InputError(f"{where}: the spread must be finite and >= 0; got {rest!r}")
+    return Variation(name, nominal, spread, distribution)
+
+
+def variations(texts: list[str], design: Design, distribution: str = "normal") -> tuple:
+    """Every ``--vary``; each field at most once, and not both l and lambda."""
+    from ..analyses.tolerance import DISTRIBUTIONS
+
+    if distribution not in DISTRIBUTIONS:
+        raise InputError(f"--distribution must be one of {', '.join(DISTRIBUTIONS)}; got {distribution!r}")
+    if not texts:
+        raise InputError(f"give at least one --vary FIELD=SPREAD; fields: {', '.join(VARIABLE)}")
+    found = [variation(t, design, distribution) for t in texts]
+    names = [v.field for v in found]
+    for name in names:
+        if names.count(name) > 1:
+            raise InputError(f"--vary: {name} is given more than once")
+    if {"l", "lambda"} <= set(names):
+        raise InputError("--vary: give l or lambda, not both (lambda varies l = lambda r)")
+    return tuple(sorted(found, key=lambda v: VARIABLE.index(v.field)))
+
+
+def speed_profile(path: Path, option: str = "--omega-profile"):
+    """A CSV with columns t [s] and rpm, t increasing: ω(t) interpolated linearly."""
+    import csv
+
+    from ..analyses.speed_profile import SpeedProfile
+
+    where = f"{option} {path}"
+    try:
+        with Path(path).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+    except FileNotFoundError:
+        raise InputError(f"{where}: no such file") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{where}: cannot read ({exc})") from None
+    if not rows or not {"t", "rpm"} <= set(rows[0]):
+        raise InputError(f"{where}: needs a header with columns `t` and `rpm` and at least one row")
+    t, rpm = [], []
+    for line, row in enumerate(rows, start=2):
+        try:
+            tv, wv = float(row["t"]), float(row["rpm"])
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: line {line}: `t` and `rpm` must be numbers; got {row['t']!r}, {row['rpm']!r}") from None
+        if not (math.isfinite(tv) and math.isfinite(wv)) or wv < 0:
+            raise InputError(f"{where}: line {line}: t must be finite and rpm finite and >= 0")
+        if t and not tv > t[-1]:
+            raise InputError(f"{where}: line {line}: t must increase; got {tv} after {t[-1]}")
+        t.append(tv)
+        rpm.append(wv)
+    if t[0] > 0:
+        t.insert(0, 0.0)
+        rpm.insert(0, rpm[0])
+    return SpeedProfile.table(t, [w * RPM for w in rpm], str(path))

@@ -1,0 +1,230 @@
+"""Design specs: the pydantic models of a TOML or YAML spec, turned into a model Design.
+
+Each quantity field reads its dimension, description and domain rule from the one
+parameter registry (:mod:`swash.model.parameters`), so a rule is worded and enforced the
+same way in every spec table, every option and every sweep. Loading files lives in
+:mod:`swash.io.spec_files`.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import partial
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    WithJsonSchema,
+    model_validator,
+)
+
+from ..errors import QuantityError
+from ..model import Design
+from ..model.parameters import FOLLOWER_COUNT, PARAMETERS, SI_UNITS, SWEEPABLE
+from .units import parse_span, to_si
+
+
+def _quantity(dimension: str, value: Any) -> float:
+    try:
+        return to_si(value, dimension)
+    except QuantityError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _in_domain(name: str, value: float) -> float:
+    problem = PARAMETERS[name].problem(value)
+    if problem is not None:
+        raise ValueError(problem)
+    return value
+
+
+def _schema(name: str, description: str) -> dict:
+    p = PARAMETERS[name]
+    number: dict[str, Any] = {"type": "number"}
+    number["exclusiveMinimum" if p.lo_open else "minimum"] = p.lo
+    number["exclusiveMaximum" if p.hi_open else "maximum"] = p.hi
+    return {
+        "anyOf": [number, {"type": "string"}],
+        "description": f"{description} [{SI_UNITS[p.dimension]}; a number in SI or a string with a unit]",
+    }
+
+
+def Quantity(name: str, description: str | None = None) -> Any:
+    """A float field in SI, checked against the registry's rule for ``name``; units allowed."""
+    p = PARAMETERS[name]
+    text = description or p.description
+    return Annotated[
+        float,
+        BeforeValidator(partial(_quantity, p.dimension)),
+        AfterValidator(partial(_in_domain, name)),
+        WithJsonSchema(_schema(name, text)),
+        Field(description=text),
+    ]
+
+
+def _integer(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise ValueError(f"must be an integer, not a boolean; got {value!r}")
+    if isinstance(value, str):
+        try:
+            return int(value.strip())
+        except ValueError:
+            return value
+    return value
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+class Followers(_Table):
+    """Cam followers (pistons) of eq. 10."""
+
+    n: Annotated[int, Field(ge=FOLLOWER_COUNT[0], le=FOLLOWER_COUNT[1], description="number of cam followers (pistons)"),
+                 BeforeValidator(_integer)]
+    mP: Quantity("mP")
+    bore: Quantity("bore") | None = None
+
+
+def _ordered(table: BaseModel, *pairs: tuple[str, str]) -> None:
+    for lo, hi in pairs:
+        a, b = getattr(table, lo), getattr(table, hi)
+        if a is not None and b is not None and not a < b:
+            raise ValueError(f"{lo} must be below {hi}; got {a:.6g} and {b:.6g}")
+
+
+class Operating(_Table):
+    """The operating envelope that check and map use by default."""
+
+    omega_min: Quantity("omega", "lowest shaft speed") | None = None
+    omega_max: Quantity("omega", "highest shaft speed") | None = None
+    theta_min: Quantity("theta", "smallest allowed swash angle") | None = None
+    theta_max: Quantity("theta", "largest allowed swash angle") | None = None
+
+    @model_validator(mode="after")
+    def _check_order(self) -> Operating:
+        _ordered(self, ("omega_min", "omega_max"), ("theta_min", "theta_max"))
+        return self
+
+
+class Load(_Table):
+    """A constant external moment on θ (the cycle-averaged Fθ of eq. 10)."""
+
+    moment: Quantity("moment") = 0.0
+
+
+class Stops(_Table):
+    """Mechanical stroke stops on θ."""
+
+    theta_min: Quantity("theta", "lower stop") | None = None
+    theta_max: Quantity("theta", "upper stop") | None = None
+    restitution: Quantity("restitution") = 0.0
+
+    @model_validator(mode="after")
+    def _check_order(self) -> Stops:
+        _ordered(self, ("theta_min", "theta_max"))
+        return self
+
+
+class Sweep(_Table):
+    """The default sweep of `swash bifurcate` for this design (its options override it)."""
+
+    param: Literal[SWEEPABLE] = Field(description="the parameter to sweep")
+    range: tuple[float, float] | None = Field(None, description='"START:STOP" in the parameter\'s units')
+    theta: tuple[float, float] | None = Field(None, alias="theta_range",
+                                              description='"START:STOP" angles, e.g. "-90 deg:90 deg"')
+    omega: Quantity("omega", "fixed shaft speed of a non-omega sweep") | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _read_spans(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        param = data.get("param")
+        dims = {"range": PARAMETERS[param].dimension if param in SWEEPABLE else "dimensionless",
+                "theta_range": "angle", "theta": "angle"}
+        for key, dimension in dims.items():
+            if isinstance(data.get(key), str):
+                try:
+                    data[key] = parse_span(data[key], dimension, step=False)
+                except QuantityError as exc:
+                    raise ValueError(f"{key}: {exc}") from None
+        return data
+
+
+class Spec(_Table):
+    """A swash plate design (paper Table 1 and eqs. 10-12)."""
+
+    name: str | None = Field(None, description="a label for outputs")
+    mG: Quantity("mG")
+    rho: Quantity("rho")
+    r: Quantity("r")
+    lam: Quantity("lambda", "geometric ratio l/r (give lambda or l)") | None = Field(None, alias="lambda")
+    l: Quantity("l", "arm length of the swing component (give l or lambda)") | None = None
+    delta: Annotated[
+        Literal[0, 1], BeforeValidator(_integer), Field(description="0 fixed plate, 1 frictionless plate")
+    ]
+    c: Quantity("c")
+    k: Quantity("k")
+    theta_bar: Quantity("theta_bar")
+    followers: Followers | None = None
+    operating: Operating | None = None
+    load: Load | None = None
+    stops: Stops | None = None
+    sweep: Sweep | None = None
+    _source: str | None = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _one_arm(self) -> Spec:
+        if (self.lam is None) == (self.l is None):
+            raise ValueError("give exactly one of `lambda` or `l`")
+        problem = PARAMETERS["l"].problem(self.arm_length)
+        if problem is not None:
+            raise ValueError(f"the arm length l = lambda r {problem}")
+        return self
+
+    @property
+    def source(self) -> str | None:
+        """The file the spec was read from (``<stdin>`` for standard input), if any."""
+        return self._source
+
+    @property
+    def arm_length(self) -> float:
+        return self.l if self.l is not None else self.lam * self.r
+
+    def stop_limits(self) -> tuple[float, float, float] | None:
+        """(θ_min, θ_max, e) of the [stops] table, ±inf for a missing stop; None without one."""
+        if self.stops is None:
+            return None
+        lo, hi = self.stops.theta_min, self.stops.theta_max
+        return (-math.inf if lo is None else lo, math.inf if hi is None else hi, self.stops.restitution)
+
+    def to_design(self) -> Design:
+        f = self.followers
+        return Design(
+            mG=self.mG,
+            rho=self.rho,
+            r=self.r,
+            l=self.arm_length,
+            delta=int(self.delta),
+            c=self.c,
+            k=self.k,
+            theta_bar=self.theta_bar,
+            n=f.n if f else 0,
+            mP=f.mP if f else 0.0,
+            moment=self.load.moment if self.load else 0.0,
+            bore=f.bore if f else None,
+        )
+
+
+def json_schema() -> dict:
+    """The JSON Schema of a spec file, for editors."""
+    schema = Spec.model_json_schema(by_alias=True)
+    schema["title"] = "swash design spec"
+    return schema

@@ -1,0 +1,98 @@
+"""Writers: one per format, and a command's outputs written whole or not at all.
+
+Each output is first written to a temporary file beside its target; only when every
+output of the command has been written are they all moved into place. A failure (a full
+disk, a figure that cannot be drawn, an interrupt) leaves no partial file and no
+temporary one behind.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+
+def cell(value: Any) -> str:
+    """A CSV cell: floats round-trip exactly (repr), None is empty, flags are 0 or 1."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return str(int(value))
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def to_json(data: Any) -> str:
+    """JSON text; a NaN or infinity is a bug, never an output."""
+    return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False)
+
+
+def fmt(value: float | None, digits: int = 6) -> str:
+    """A number for a table: significant digits, '-' for none."""
+    if value is None:
+        return "-"
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return f"{value:.{digits}g}"
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def csv_writer(table) -> Callable[[Path], None]:
+    """A :class:`swash.analyses.tables.Table` as CSV with a one-line header."""
+    import csv
+
+    def write(tmp: Path) -> None:
+        with tmp.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(table.columns)
+            w.writerows([cell(v) for v in row] for row in table.rows)
+
+    return write
+
+
+def text_writer(text: str) -> Callable[[Path], None]:
+    return lambda tmp: tmp.write_text(text, encoding="utf-8")
+
+
+def png_writer(fig) -> Callable[[Path], None]:
+    """A matplotlib Figure rendered to PNG."""
+    return lambda tmp: fig.savefig(tmp, format="png", dpi=130)
+
+
+def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
+    """Write every output to a temporary file beside it, then move all into place.
+
+    A failure in any writer removes every temporary file and leaves the targets as they were.
+    """
+    import tempfile  # pulls in random and hashlib: only when a file is written
+
+    temps: list[tuple[Path, Path]] = []
+    try:
+        for path, write in outputs.items():
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+            os.close(fd)
+            temps.append((Path(tmp), path))
+            write(Path(tmp))
+            os.chmod(tmp, 0o666 & ~_umask())
+        for tmp, path in temps:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in temps:
+            tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    write_outputs({Path(path): text_writer(text)})

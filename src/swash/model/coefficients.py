@@ -1,0 +1,93 @@
+"""The one assembly of eq. 10's coefficients from the design fields.
+
+``inertia_terms`` and ``moment_rows`` are written once, for any number type that has
++, − and × (floats, numpy arrays of many designs, and the parameter polynomials of
+:mod:`swash.model.polynomial`), so the numeric, the vectorised and the symbolic forms
+of the model cannot drift apart. :class:`Coefficients` holds them for a batch of designs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .design import Design
+from .parameters import theta_limit
+
+COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment")
+"""The Design fields the coefficients are made of."""
+
+
+def inertia_terms(mG, rho, r, l, delta, n, mP):
+    """A = ρ + m_G l², B + δJ3 = m_G r l + 2δρ and MP0 = n m_P r²/2 (eqs. 9-10, J3 = 2ρ)."""
+    A = rho + mG * l * l
+    Bd = mG * r * l + delta * rho * 2.0
+    P0 = n * mP * r * r * 0.5
+    return A, Bd, P0
+
+
+def moment_rows(w, A, Bd, P0, k, theta_bar, M):
+    """The coefficients of f(θ) = Σ_j a_j g_j(θ) on the basis of :mod:`swash.model.basis`.
+
+    f = ω²[(A cos θ − B − δJ3) sin θ − MP0 (tan θ + tan³θ)] + k (θ − θ̄) − M, with w = ω².
+    """
+    return [w * A, -(w * Bd), -(w * P0), k, -(k * theta_bar) - M]
+
+
+def design_columns(d: Design, values: dict | None = None) -> dict:
+    """The design's :data:`COLUMNS` with some parameters replaced by arrays (one design per element).
+
+    ``values`` maps parameter names to arrays; ``lambda`` sets l = λ r at the (possibly
+    replaced) r, while ``r`` alone keeps l; ``omega`` is no design field and is ignored.
+    """
+    cols = {name: getattr(d, name) for name in COLUMNS}
+    values = values or {}
+    for name, v in values.items():
+        if name in cols:
+            cols[name] = v
+    if "lambda" in values:
+        cols["l"] = values["lambda"] * cols["r"]
+    return cols
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Eq. 10's coefficients for one design or many (arrays of shape (m,)), SI units."""
+
+    A: np.ndarray
+    Bd: np.ndarray
+    P0: np.ndarray
+    c: np.ndarray
+    k: np.ndarray
+    theta_bar: np.ndarray
+    M: np.ndarray
+    followers: np.ndarray
+
+    @classmethod
+    def of(cls, designs: list[Design]) -> Coefficients:
+        return cls.from_columns(**{name: [getattr(d, name) for d in designs] for name in COLUMNS})
+
+    @classmethod
+    def from_columns(cls, *, mG, rho, r, l, delta, k, theta_bar, c=0.0, n=0, mP=0.0, moment=0.0) -> Coefficients:
+        """From arrays (or scalars, broadcast) of the Design fields (:data:`COLUMNS`), SI units."""
+        mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment = np.broadcast_arrays(
+            *(np.asarray(v, dtype=float) for v in (mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment))
+        )
+        A, Bd, P0 = inertia_terms(mG, rho, r, l, delta, n, mP)
+        return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0)
+
+    def __len__(self) -> int:
+        return len(self.A)
+
+    def take(self, idx) -> Coefficients:
+        return Coefficients(*(getattr(self, f.name)[idx] for f in fields(self)))
+
+    @property
+    def limit(self) -> np.ndarray:
+        """The largest |θ| of the model per design (89.9° with followers, else 180°)."""
+        return np.where(self.followers, theta_limit(True), theta_limit(False))
+
+    @property
+    def has_tan_terms(self) -> bool:
+        return bool(np.any(self.P0 != 0.0))

@@ -1,0 +1,180 @@
+"""The one registry of the model's parameters: dimension, display, domain and roles.
+
+Every layer reads it: spec validation (the domain rule and its wording), the sweeps of
+`bifurcate` and `map` (which parameters may be swept, and their default ranges), the
+fields `tolerance` may vary, and the tables and plots (how people read a value: ω in
+rpm, angles in degrees, lengths in mm). A rule is written here once, so it has one
+wording and one behaviour everywhere (see the model notes, "Symbols, units and
+conventions").
+
+The domain of each parameter is the physical range the model is meant for, wide enough
+for any real compressor or pump and narrow enough that no product of the model's
+coefficients overflows or underflows a float.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+RPM = math.pi / 30.0
+"""1 rpm in rad/s."""
+RIGHT_ANGLE = math.pi / 2.0
+FOLLOWER_THETA_LIMIT = math.radians(89.9)
+"""With cam followers the model holds for |θ| < 89.9°: the stroke r tan θ and MP(θ) ∝ sec⁴θ
+grow without bound at 90°. One limit for equilibria, sweeps, checks and simulations."""
+DEFAULT_OMEGA_MAX = 1500.0 * RPM
+"""The top speed of an ω sweep and of an envelope without an [operating] table."""
+THETA_BAR_SWEEP = math.radians(89.0)
+"""The default θ̄ sweep, ±89°."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One model parameter (SI inside; ``scale`` turns SI into the unit people read)."""
+
+    name: str
+    dimension: str
+    symbol: str
+    unit: str
+    scale: float
+    lo: float
+    hi: float
+    lo_open: bool = False
+    hi_open: bool = False
+    needs: str | None = None
+    changes_dal: bool = False
+    sweepable: bool = True
+    varies: bool = True
+    default_span: str = "scale"
+    description: str = ""
+
+    # -- the domain rule ---------------------------------------------------------
+    def contains(self, value):
+        """True where ``value`` (a float or an array) lies in the physical domain."""
+        above = value > self.lo if self.lo_open else value >= self.lo
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return above & below
+
+    def rule(self) -> str:
+        """The domain in words, e.g. "from 1e-06 to 100 m" or "strictly between -90 deg and 90 deg"."""
+        if self.dimension == "angle":
+            return "strictly between -90 deg and 90 deg"
+        unit = f" {self.si_unit}" if self.si_unit != "1" else ""
+        if self.lo == 0.0 and self.lo_open:
+            return f"positive and at most {self.hi:g}{unit}"
+        if self.lo == 0.0:
+            return f">= 0 and at most {self.hi:g}{unit}"
+        if self.lo == -self.hi:
+            return f"at most {self.hi:g}{unit} in magnitude"
+        return f"from {self.lo:g} to {self.hi:g}{unit}"
+
+    def problem(self, value: float) -> str | None:
+        """None when ``value`` is allowed, else the message (without the field's name)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            return f"must be a finite number; got {value!r}"
+        if self.contains(value):
+            return None
+        shown = f"{math.degrees(value):.6g} deg" if self.dimension == "angle" else f"{value:.6g}"
+        return f"must be {self.rule()}; got {shown}"
+
+    # -- how people read it ----------------------------------------------------------
+    @property
+    def si_unit(self) -> str:
+        return SI_UNITS[self.dimension]
+
+    def display(self, value: float) -> str:
+        """The value in the unit people read: "588.04 rpm", "20 deg", "35 mm"."""
+        return f"{value * self.scale:.6g}" + (f" {self.unit}" if self.unit else "")
+
+    def axis_label(self) -> str:
+        return f"{self.symbol} [{self.unit}]" if self.unit else self.symbol
+
+
+SI_UNITS = {
+    "mass": "kg",
+    "length": "m",
+    "inertia": "kg*m^2",
+    "angle": "rad",
+    "angular_speed": "rad/s",
+    "stiffness": "N*m/rad",
+    "damping": "N*m*s/rad",
+    "moment": "N*m",
+    "time": "s",
+    "dimensionless": "1",
+}
+"""The SI unit of each dimension, as users may write it."""
+
+_P = Parameter
+PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        _P("omega", "angular_speed", "ω", "rpm", 1.0 / RPM, 0.0, 1e6, default_span="speed", varies=False,
+           description="input shaft speed"),
+        _P("lambda", "dimensionless", "λ", "", 1.0, 1e-6, 1e6, changes_dal=True,
+           description="geometric ratio l/r (swept at fixed r)"),
+        _P("l", "length", "l", "mm", 1e3, 1e-9, 1e3, changes_dal=True, description="arm length of the swing component"),
+        _P("k", "stiffness", "k", "N·m/rad", 1.0, 0.0, 1e9, description="bias spring on theta"),
+        _P("theta_bar", "angle", "θ̄", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+           default_span="theta_bar", description="neutral angle of the bias spring"),
+        _P("rho", "inertia", "ρ", "kg·m²", 1.0, 0.0, 1e6, changes_dal=True,
+           description="plate inertia scale, J = rho diag(1, 1, 2)"),
+        _P("mG", "mass", "m_G", "kg", 1.0, 1e-9, 1e6, changes_dal=True, description="mass of the swing component"),
+        _P("r", "length", "r", "mm", 1e3, 1e-6, 100.0, changes_dal=True,
+           description="radius of the cam-follower circle (swept at fixed l)"),
+        _P("moment", "moment", "M", "N·m", 1.0, -1e9, 1e9, default_span="symmetric",
+           description="constant external moment on theta"),
+        _P("mP", "mass", "m_P", "kg", 1.0, 0.0, 1e4, needs="followers", description="mass of one cam follower"),
+        _P("c", "damping", "c", "N·m·s/rad", 1.0, 0.0, 1e9, sweepable=False, description="linear damping on theta"),
+        _P("bore", "length", "d", "mm", 1e3, 1e-6, 10.0, needs="followers", sweepable=False, varies=False,
+           description="piston bore, for stroke and displacement"),
+        _P("restitution", "dimensionless", "e", "", 1.0, 0.0, 1.0, sweepable=False, varies=False,
+           description="coefficient of restitution of the stroke stops"),
+        _P("theta", "angle", "θ", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+           sweepable=False, varies=False, description="swash angle"),
+    )
+}
+"""Every model parameter by name: the design fields, the operating speed ``omega`` and the
+swash angle ``theta`` (the state, whose windows and stops the specs give)."""
+
+SWEEPABLE = tuple(name for name, p in PARAMETERS.items() if p.sweepable)
+"""What `bifurcate --param` and the `map` axes accept."""
+VARIABLE = ("mG", "rho", "r", "l", "lambda", "c", "k", "theta_bar", "mP", "moment")
+"""The fields `tolerance` may vary; the order fixes each field's random stream (append only)."""
+DAL_PARAMETERS = tuple(name for name, p in PARAMETERS.items() if p.changes_dal)
+"""The parameters Λδ depends on (eq. 12); ω, k, θ̄, M and m_P leave it unchanged."""
+FOLLOWER_COUNT = (3, 1000)
+"""The number of cam followers n, an integer: eq. 10's MP(θ) needs n >= 3."""
+
+
+def parameter(name: str) -> Parameter:
+    return PARAMETERS[name]
+
+
+def unknown(name: str, allowed: tuple[str, ...]) -> str:
+    return f"unknown parameter {name!r}; one of {', '.join(allowed)}"
+
+
+def default_range(name: str, value: float, omega_max: float | None = None) -> tuple[float, float]:
+    """The default sweep of ``name`` about its current ``value`` (SI).
+
+    ω: 0 to omega_max (1,500 rpm without one); θ̄: ±89°; M: ±2|M|; the others: from their
+    lower bound (when it may be reached, else 1 % of the value) to twice the value.
+    Raises ValueError when the value is 0 and the range would be empty.
+    """
+    p = PARAMETERS[name]
+    if p.default_span == "speed":
+        return (0.0, omega_max if omega_max else DEFAULT_OMEGA_MAX)
+    if p.default_span == "theta_bar":
+        return (-THETA_BAR_SWEEP, THETA_BAR_SWEEP)
+    if value == 0.0:
+        raise ValueError(f"the design's {name} is 0: give its range")
+    if p.default_span == "symmetric":
+        return (-2.0 * abs(value), 2.0 * abs(value))
+    lo = p.lo if (p.lo == 0.0 and not p.lo_open) else 0.01 * value
+    return (max(lo, p.lo), min(2.0 * value, p.hi))
+
+
+def theta_limit(followers: bool) -> float:
+    """The largest |θ| of the model: 180° (eq. 11 holds at every angle), 89.9° with followers."""
+    return FOLLOWER_THETA_LIMIT if followers else math.pi

@@ -1,0 +1,118 @@
+"""The DOP853 stepper of the batch integrator, vectorised over rows.
+
+scipy's ``solve_ivp(method="DOP853")`` tableau and error norm applied to many independent
+systems at once: every row gets its own step size h, and rows never interact (every
+operation is elementwise in a fixed order). A stepper offers ``initial_step``,
+``attempt`` (one trial step and its error norm), ``dense`` (the coefficients of the
+continuous extension over an accepted step) and ``interpolate``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ERROR_EXPONENT = -1.0 / 8.0
+"""The DOP853 error estimator is of order 7."""
+
+
+def _sparse(rows) -> list[list[tuple[int, float]]]:
+    """Nonzero (index, coefficient) pairs of each coefficient row."""
+    return [[(j, float(c)) for j, c in enumerate(row) if c != 0.0] for row in rows]
+
+
+def _combine(K: np.ndarray, terms: list[tuple[int, float]]) -> np.ndarray:
+    """Sum of c * K[j]; elementwise in a fixed order, so rows never interact."""
+    (j, c), *rest = terms
+    out = c * K[j]
+    for j, c in rest:
+        out += c * K[j]
+    return out
+
+
+def rms(x: np.ndarray) -> np.ndarray:
+    """RMS norm of each row."""
+    return np.sqrt(np.mean(x * x, axis=1))
+
+
+def interpolate(F: np.ndarray, y_old: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """DOP853 dense output with coefficients F (7, ...) at x in [0, 1], as scipy."""
+    x_bar = 1.0 - x
+    y = F[-1] * x
+    for i, f in enumerate(F[-2::-1], start=1):
+        y += f
+        y *= x_bar if i % 2 else x
+    return y + y_old
+
+
+class Dop853:
+    """The DOP853 tableau (scipy's coefficients) and its vectorised step."""
+
+    error_exponent = ERROR_EXPONENT
+    interpolate = staticmethod(interpolate)
+
+    def __init__(self):
+        from scipy.integrate._ivp import dop853_coefficients as coef
+
+        n = coef.N_STAGES
+        self.n_stages = n
+        self.c = coef.C[:n]
+        self.c_extra = coef.C[n + 1:]  # scipy's DOP853.C_EXTRA
+        self.a = _sparse(coef.A[s, :s] for s in range(n))
+        self.a_extra = _sparse(coef.A[s, :s] for s in range(n + 1, coef.N_STAGES_EXTENDED))
+        self.b, self.e3, self.e5 = _sparse([coef.B, coef.E3, coef.E5])
+        self.d_terms = _sparse(coef.D)
+        self.n_extended = coef.N_STAGES_EXTENDED
+        self.n_dense = coef.INTERPOLATOR_POWER
+
+    def initial_step(self, call, idx, t0, y0, f0, t_end, rtol, atol, max_step):
+        """scipy's select_initial_step, row by row."""
+        interval = t_end - t0
+        scale = atol + np.abs(y0) * rtol
+        d0, d1 = rms(y0 / scale), rms(f0 / scale)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / d1)
+            h0 = np.minimum(h0, interval)
+            f1 = call(t0 + h0, y0 + h0[:, None] * f0, idx)
+            d2 = rms((f1 - f0) / scale) / h0
+            h1 = np.where(
+                (d1 <= 1e-15) & (d2 <= 1e-15),
+                np.maximum(1e-6, h0 * 1e-3),
+                (0.01 / np.maximum(d1, d2)) ** (-ERROR_EXPONENT),
+            )
+        return np.minimum(np.minimum(100 * h0, h1), min(interval, max_step))
+
+    def attempt(self, call, idx, t, y, f, h, rtol, atol):
+        """One trial step of rows idx: (y_new, f(t + h, y_new), error norm, stages for ``dense``)."""
+        K = np.empty((self.n_extended,) + y.shape)
+        K[0] = f
+        hc = h[:, None]
+        for s in range(1, self.n_stages):
+            K[s] = call(t + self.c[s] * h, y + hc * _combine(K, self.a[s]), idx)
+        y_new = y + hc * _combine(K, self.b)
+        K[self.n_stages] = call(t + h, y_new, idx)
+        scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+        e5 = np.sum((_combine(K, self.e5) / scale) ** 2, axis=1)
+        e3 = np.sum((_combine(K, self.e3) / scale) ** 2, axis=1)
+        denom = e5 + 0.01 * e3
+        with np.errstate(divide="ignore", invalid="ignore"):
+            err = np.where(denom == 0.0, 0.0, np.abs(h) * e5 / np.sqrt(denom * scale.shape[1]))
+        return y_new, K[self.n_stages], err, K
+
+    @staticmethod
+    def select(work, mask):
+        """The stages of the rows in ``mask``."""
+        return np.compress(mask, work, axis=1)
+
+    def dense(self, call, K, idx, t, y, y_new, h):
+        """Coefficients F (7, d, j) of the dense output over accepted steps (3 extra stages)."""
+        hc = h[:, None]
+        for s, (terms, c) in enumerate(zip(self.a_extra, self.c_extra)):
+            K[self.n_stages + 1 + s] = call(t + c * h, y + hc * _combine(K, terms), idx)
+        F = np.empty((self.n_dense,) + y.shape[::-1])
+        delta = y_new - y
+        F[0] = delta.T
+        F[1] = (hc * K[0] - delta).T
+        F[2] = (2 * delta - hc * (K[self.n_stages] + K[0])).T
+        for r, terms in enumerate(self.d_terms, start=3):
+            F[r] = (hc * _combine(K, terms)).T
+        return F

@@ -1,0 +1,90 @@
+"""The objects of plane-curve continuation: problems f(x, p) = 0, windows, branches, special points.
+
+All step lengths and distances of the continuation are measured in window-normalised
+coordinates u = x / (x_hi − x_lo), v = p / (p_hi − p_lo) (the window is a unit square),
+so x and p may have very different magnitudes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from .roots import RootError
+
+EDGE_TOL = 1e-9
+"""Points this far outside the window (normalised units) count as inside."""
+
+ContinuationError = RootError
+"""A Newton iteration of the continuation failed (singular Jacobian or no convergence)."""
+
+
+class ScalarProblem(Protocol):
+    """f(x, p) and its derivatives; elementwise on floats or numpy arrays."""
+
+    def f(self, x, p): ...
+    def f_x(self, x, p): ...
+    def f_p(self, x, p): ...
+    def f_xx(self, x, p): ...
+    def f_xp(self, x, p): ...
+    def f_pp(self, x, p): ...
+
+
+@dataclass(frozen=True)
+class Window:
+    """Rectangle x_lo <= x <= x_hi, p_lo <= p <= p_hi."""
+
+    x_lo: float
+    x_hi: float
+    p_lo: float
+    p_hi: float
+
+    def __post_init__(self):
+        if not (self.x_hi > self.x_lo and self.p_hi > self.p_lo):
+            raise ValueError(f"empty window {self}")
+
+    @property
+    def sx(self) -> float:
+        return float(self.x_hi - self.x_lo)
+
+    @property
+    def sp(self) -> float:
+        return float(self.p_hi - self.p_lo)
+
+    def contains(self, x: float, p: float, tol: float = EDGE_TOL) -> bool:
+        """True if (x, p) is inside, up to `tol` in normalised units."""
+        tx, tp = tol * self.sx, tol * self.sp
+        return (self.x_lo - tx <= x <= self.x_hi + tx
+                and self.p_lo - tp <= p <= self.p_hi + tp)
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    type: str      # "fold" or "branch_point"
+    x: float
+    p: float
+    branch: int    # index of the branch it was found on
+
+
+@dataclass
+class Branch:
+    """A traced curve; points in order from one end to the other.
+
+    ``ends`` gives the reason the curve stops at its first and last point:
+    "edge" (clipped onto the window edge), "closed" (closed loop; the last
+    point repeats the first), "start" (one-way trace: the start point),
+    "max_steps", or "stalled" (step size fell below ds_min).
+    """
+
+    x: np.ndarray
+    p: np.ndarray
+    ends: tuple[str, str] = ("", "")
+    closed: bool = False
+
+
+@dataclass
+class Diagram:
+    branches: list[Branch]
+    special_points: list[SpecialPoint]   # deduplicated

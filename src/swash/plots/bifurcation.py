@@ -1,0 +1,63 @@
+"""The figure of a bifurcation diagram (bifurcation.png)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..analyses.bifurcation import BifurcationDiagram
+from .common import PRACTICAL_RANGE_DEG, add_displacement_axis, axis_label, display_value, figure, plain, scale, symbol
+
+
+def plot_bifurcation(diagram: BifurcationDiagram, title: str):
+    """θ (deg) against the parameter: stable solid, unstable dashed, special points labelled."""
+    name = diagram.param
+    factor = scale(name)
+    fig = figure(figsize=(8.0, 5.5), layout="constrained")
+    ax = fig.add_subplot()
+    ax.axhspan(*PRACTICAL_RANGE_DEG, color="0.9", zorder=0, label="practical range 0-30°")
+    for branch in diagram.branches:
+        p, th, st = branch.param * factor, np.degrees(branch.theta), branch.stable
+        cuts = np.flatnonzero(st[1:] != st[:-1]) + 1
+        for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, len(st)]):
+            seg = slice(lo, min(hi + 1, len(st)))
+            stable = bool(st[lo])
+            ax.plot(p[seg], th[seg], color="tab:blue" if stable else "tab:red",
+                    linestyle="-" if stable else "--", linewidth=1.8 if stable else 1.3)
+    styles = {"fold": ("o", "k", "fold"), "branch_point": ("s", "tab:green", "branch point")}
+    for i, sp in enumerate(diagram.special_points):
+        marker, color, word = styles[sp.type]
+        x, y = sp.param * factor, math.degrees(sp.theta)
+        ax.plot([x], [y], marker=marker, color=color, markersize=7, linestyle="none", zorder=5)
+        above = i % 2 == 0  # alternate so that labels of nearby points do not overlap
+        ax.annotate(f"{word}\n{display_value(name, sp.param)}, {y:.3g}°", (x, y), textcoords="offset points",
+                    xytext=(8, 14 if above else -32), fontsize=8, color=color,
+                    bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+    from matplotlib.lines import Line2D
+
+    kinds = {s.type for s in diagram.special_points}
+    handles = [
+        Line2D([], [], color="tab:blue", linestyle="-", label="stable"),
+        Line2D([], [], color="tab:red", linestyle="--", label="unstable"),
+    ]
+    if "fold" in kinds:
+        handles.append(Line2D([], [], color="k", marker="o", linestyle="none", label="fold (saddle-node)"))
+    if "branch_point" in kinds:
+        handles.append(Line2D([], [], color="tab:green", marker="s", linestyle="none", label="branch point"))
+    from matplotlib.patches import Patch
+
+    handles.append(Patch(color="0.9", label="practical range 0-30°"))
+    # below the axes, so that it hides no branch (those on the window's edge included)
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=len(handles), frameon=False)
+    ax.set_xlim(diagram.param_range[0] * factor, diagram.param_range[1] * factor)
+    lo, hi = (math.degrees(t) for t in diagram.theta_range)
+    margin = 0.03 * (hi - lo)  # so that branches on the window's edge (θ = ±180°) show
+    ax.set_ylim(lo - margin, hi + margin)
+    ax.set_xlabel(axis_label(name))
+    ax.set_ylabel("swash angle θ [deg]")
+    ax.grid(True, alpha=0.3)
+    subtitle = "" if diagram.omega is None else f" at ω = {display_value('omega', diagram.omega)}"
+    ax.set_title(f"{plain(title)}: equilibria against {symbol(name)}{subtitle}", fontsize=10)
+    add_displacement_axis(ax, diagram.design, math.degrees(diagram.theta_range[1]))
+    return fig

@@ -1,0 +1,69 @@
+"""The figure of a simulation (trajectory.png): θ(t), ω(t) and the phase portrait."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model.parameters import RPM
+from .common import figure, plain
+
+
+def plot_trajectories(runs, title: str):
+    """θ (deg) against t with θ̄ and the predicted final equilibrium, ω(t) in rpm, and the phase portrait."""
+    fig = figure(figsize=(11.0, 7.0), layout="constrained")
+    grid = fig.add_gridspec(2, 2, height_ratios=(2.2, 1.0))
+    ax_t = fig.add_subplot(grid[0, 0])
+    ax_p = fig.add_subplot(grid[:, 1])
+    ax_w = fig.add_subplot(grid[1, 0], sharex=ax_t)
+    many = len(runs) > 1
+    cmap = None
+    if many:
+        from matplotlib import colormaps
+
+        cmap = colormaps["viridis"]
+    for i, run in enumerate(runs):
+        color = cmap(i / max(1, len(runs) - 1)) if many else "tab:blue"
+        width = 0.8 if many else 1.6
+        ax_t.plot(run.t, np.degrees(run.theta), color=color, linewidth=width)
+        ax_p.plot(np.degrees(run.theta), np.degrees(run.theta_dot), color=color, linewidth=width)
+        ax_p.plot([math.degrees(run.theta[0])], [math.degrees(run.theta_dot[0])], "o", color=color, markersize=3)
+    if many:
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import Normalize
+
+        starts = [math.degrees(r.theta0) for r in runs]
+        bar = fig.colorbar(ScalarMappable(Normalize(min(starts), max(starts)), cmap), ax=ax_p, shrink=0.6)
+        bar.set_label("θ(0) [deg]")
+    first = runs[0]
+    ax_t.axhline(math.degrees(first.design.theta_bar), color="0.4", linestyle=":", label="θ̄ (spring neutral angle)")
+    if first.stops is not None:
+        for j, s in enumerate(v for v in first.stops if math.isfinite(v)):
+            ax_t.axhline(math.degrees(s), color="k", linestyle="-", linewidth=2.0, alpha=0.6,
+                         label="stroke stop" if j == 0 else None)
+            ax_p.axvline(math.degrees(s), color="k", linewidth=2.0, alpha=0.6)
+    finals = sorted({round(r.summary.equilibrium, 12) for r in runs if r.summary.equilibrium is not None})
+    for j, eq in enumerate(finals):
+        ax_t.axhline(math.degrees(eq), color="tab:green", linestyle="--", linewidth=1.0,
+                     label="predicted equilibrium at the final ω" if j == 0 else None)
+        ax_p.plot([math.degrees(eq)], [0.0], marker="*", color="tab:green", markersize=12, linestyle="none")
+    for run in runs:
+        s = run.summary
+        if s.branch_lost_time is not None and s.tracked is None:
+            ax_t.axvline(s.branch_lost_time, color="tab:red", linestyle="-.", linewidth=1.0,
+                         label=f"equilibrium branch lost at {s.branch_lost_speed / RPM:.6g} rpm")
+            break
+    ax_t.set_ylabel("θ [deg]")
+    ax_t.grid(True, alpha=0.3)
+    ax_t.legend(fontsize=8, loc="best")
+    ax_t.set_title(f"{plain(title)}: swash angle", fontsize=10)
+    ax_w.plot(first.t, first.omega / RPM, color="tab:orange")
+    ax_w.set_xlabel("t [s]")
+    ax_w.set_ylabel("ω [rpm]")
+    ax_w.grid(True, alpha=0.3)
+    ax_p.set_xlabel("θ [deg]")
+    ax_p.set_ylabel("θ' [deg/s]")
+    ax_p.set_title("phase portrait (★ predicted equilibrium)", fontsize=10)
+    ax_p.grid(True, alpha=0.3)
+    return fig
