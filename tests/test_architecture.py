@@ -113,3 +113,24 @@ def test_every_command_is_one_module_registered_the_same_way():
     assert registered == set(COMMANDS)
     for name in COMMANDS:
         assert (PACKAGE / "cli" / f"{name}.py").exists()
+
+
+def _anchors(markdown: str) -> set[str]:
+    """GitHub's anchors of a Markdown file's headings."""
+    out = set()
+    for line in markdown.splitlines():
+        if line.startswith("#"):
+            text = line.lstrip("#").strip().lower()
+            out.add("".join(ch for ch in text if ch.isalnum() or ch in " -_").replace(" ", "-"))
+    return out
+
+
+def test_every_cited_section_of_the_model_notes_exists():
+    import re
+
+    anchors = _anchors((ROOT / "docs" / "model.md").read_text(encoding="utf-8"))
+    files = [ROOT / "README.md", *PACKAGE.rglob("*.py"), *(ROOT / "tests").glob("*.py")]
+    cited = {(path.name, m) for path in files
+             for m in re.findall(r"docs/model\.md#([a-z0-9_-]+)", path.read_text(encoding="utf-8"))}
+    assert cited, "the code cites the model notes by section"
+    assert {c for c in cited if c[1] not in anchors} == set()

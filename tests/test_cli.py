@@ -50,7 +50,10 @@ def test_dal_json_reproduces_table1_ranges():
 def test_dal_many_specs_and_table():
     result = run("dal", DELTA0, DELTA1, FOLLOWERS)
     assert result.exit_code == 0
-    assert "Table 1, fixed plate" in result.stdout and "unstable" in result.stdout and "stable" in result.stdout
+    rows = {line.split("│")[1].strip(): line.split("│")[-2].strip() for line in result.stdout.splitlines()
+            if line.startswith("│")}
+    assert rows == {"Table 1, fixed plate": "stable", "Table 1, frictionless plate": "unstable",
+                    "Table 1 with 7 pistons": "stable"}
 
 
 def test_dal_neutral_verdict_is_null(tmp_path):

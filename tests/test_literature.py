@@ -60,11 +60,11 @@ def test_dal0_minimum_at_paper_lambda():
     assert rng.l_at_minimum / TABLE1["r"] == pytest.approx(closed, rel=1e-12, abs=0)
     assert rng.minimum == pytest.approx(2.0 * closed, rel=1e-12, abs=0)
     assert closed == pytest.approx(0.495, abs=5e-4), "paper sec. 4.3"
-    assert rng.minimum == pytest.approx(0.98974, abs=5e-6), "MODEL.md: Λ0 ≥ 0.98974"
+    assert rng.minimum == pytest.approx(0.98974, abs=5e-6), "model notes (docs/model.md#equivalent-designs): Λ0 ≥ 0.98974"
 
 
 def test_dal1_minimum_matches_model_md():
-    """MODEL.md: under δ = 1 the DAL is least at l = 7.2267 mm, Λ1 = 0.41296."""
+    """docs/model.md#equivalent-designs: under δ = 1 the DAL is least at l = 7.2267 mm, Λ1 = 0.41296."""
     rng = dal_range(**TABLE1, delta=1)
     assert rng.l_at_minimum == pytest.approx(7.2267e-3, abs=5e-8)
     assert rng.minimum == pytest.approx(0.41296, abs=5e-6)

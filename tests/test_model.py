@@ -59,7 +59,7 @@ def test_proposition_matches_linearisation(delta):
 
 @pytest.mark.parametrize("delta", [0, 1])
 def test_k0_nontrivial_branch_closed_form(delta):
-    """k = 0: besides θ = 0, ±π the equilibria satisfy cos θ = 1/Λδ (MODEL.md)."""
+    """k = 0: besides θ = 0, ±π the equilibria satisfy cos θ = 1/Λδ (docs/model.md#equilibria)."""
     d = table1(1.3, delta, k=0.0)
     theta = math.acos(1.0 / dal_value(d))
     assert abs(static_moment(theta, 200.0, d)) < 1e-13
@@ -67,7 +67,7 @@ def test_k0_nontrivial_branch_closed_form(delta):
 
 
 def test_parameter_closed_form_of_omega_squared():
-    """ω² along an equilibrium curve: −[k(θ − θ̄) − M]/[(A cos θ − B − δJ3) sin θ] (MODEL.md)."""
+    """ω² along an equilibrium curve: −[k(θ − θ̄) − M]/[(A cos θ − B − δJ3) sin θ] (docs/model.md#equilibria)."""
     d = table1(1.0, 1, moment=0.05)
     for theta in (0.05, 0.2, 0.5, -0.3):
         p = EquilibriumProblem.for_design(d, 0.0, "omega")
@@ -130,7 +130,7 @@ def test_attainable_range_is_exact(p, target):
 
 
 def test_delta1_has_two_roots_below_one_half():
-    """MODEL.md: under δ = 1, between the minimum and 1/2 two positive roots exist, above 1/2 one."""
+    """docs/model.md#equivalent-designs: under δ = 1, between the minimum and 1/2 two positive roots exist, above 1/2 one."""
     rng = dal_range(0.5, 1.5e-4, 0.035, 1)
     assert len(arm_lengths(0.5, 1.5e-4, 0.035, 1, 0.5 * (rng.minimum + 0.5))) == 2
     assert len(arm_lengths(0.5, 1.5e-4, 0.035, 1, 0.8)) == 1

@@ -40,14 +40,60 @@ SHELL_EXAMPLES = [
     if line.strip().startswith("swash ")
 ]
 
+EXPECTED = {
+    # what each README example must print (stdout), or a file it must write with what inside
+    "swash dal configs/table1_delta0.toml configs/table1_delta1.yaml": [
+        r"Table 1, fixed plate .* 1\.2449 .* 0\.83562 .* 1\.2449 .* stable",
+        r"Table 1, frictionless plate .* 0\.83562 .* 0\.83562 .* unstable"],
+    "swash dal configs/table1_delta0.toml --lambda 0.9:1.1:0.1 --json": [
+        r'"dal0": 1\.1721', r'"dal0": 1\.3226', r'"dal1": 0\.759', r'"dal1": 0\.915'],
+    "swash convert configs/table1_delta0.toml --to-delta 1 -o twin.yaml": [
+        r"52\.1429", r"3\.95918", r"A_new/A_old = 1\.97959", "file twin.yaml: k: 3.959183673"],
+    "swash convert --to-delta 1 < configs/table1_delta0.toml > twin.toml": [
+        "file twin.toml: l = 0.05214285714", "file twin.toml: k = 3.959183673"],
+    "swash simulate configs/table1_delta1.yaml --omega 0rpm:700rpm --ramp-time 2 --out out/ramp": [
+        r"147\.79 \(settled\)", r"left at 550\.\d+ rpm", "file out/ramp/trajectory.csv: t,theta,theta_dot,omega"],
+    "swash simulate configs/table1_followers.toml configs/table1_delta0.toml --omega 800rpm --theta0 0deg:20deg:10deg "
+    "--out out/batch": [
+        r"(Table 1 with 7 pistons .* 19\.917 \(settled\).*\n.*){3}", r"(Table 1, fixed plate .* 13\.848 \(settled\).*\n.*){3}",
+        "file out/batch/table1_followers_trajectory.csv: theta0,t,theta,theta_dot,omega,displacement"],
+    "swash bifurcate configs/table1_delta1.yaml --param omega --out out/delta1": [
+        r"fold .* 494\.114 rpm .* 90\.9", r"fold .* 550\.104 rpm .* 42\.2", r"fold .* 608\.817 rpm .* -102\.5"],
+    "swash bifurcate configs/table1_delta0.toml --param lambda --range 0.3:1.5 --omega 1500rpm --theta -10deg:60deg "
+    "--out out/lambda": [r"fold .* 0\.390329 .* 29\.17", r"fold .* 0\.718911 .* 22\.98"],
+    "swash bifurcate configs/paper/*.toml --out figures": [
+        r"branch_point .* 1 .* 0", r"branch_point .* 0\.428571 ", r"branch_point .* 0\.571429 ",
+        r"branch_point .* 1\.20349 ", r"fold .* 588\.0\d* rpm", r"fold .* 710\.0\d* rpm", r"fold .* 550\.104 rpm"],
+    "swash check configs/table1_delta0.toml configs/table1_followers.toml": [
+        r"Table 1, fixed plate .* PASS .* 20 .* 7\.217", r"Table 1 with 7 pistons .* PASS"],
+    'swash check configs/table1_delta1.yaml --theta 0deg:60deg --suggest --out out/suggest || echo "design fails"': [
+        r"FAIL .* fold at 550\.104 rpm", r"smallest spring k that passes: 14\.87", r"nearest λ that passes: 1\.280",
+        "design fails", "file out/suggest/table1_delta1_k.toml: [operating]"],
+    "swash map configs/table1_delta1.yaml --x lambda:0.5:1.5 --y omega:0rpm:1500rpm --out out/map": [
+        r"0\.741566 .* 536\.815 .* 67\.2128", "file out/map/cusps.csv: type,lambda,omega,theta"],
+    "swash tolerance configs/table1_delta0.toml --vary l=0.2mm --vary k=5% --vary mG=2% --samples 20000 --seed 1 "
+    "--out out/tolerance": [r"fail: 0 of 20,000", r"nominal Λδ = 1\.2449, passes",
+                            "file out/tolerance/tolerance.csv: field,nominal,spread"],
+}
+
+
+def test_every_readme_example_says_what_it_must_print():
+    assert set(SHELL_EXAMPLES) == set(EXPECTED)
+
 
 @pytest.mark.parametrize("command", SHELL_EXAMPLES)
 def test_readme_shell_example_runs(command, tmp_path):
     shutil.copytree(CONFIGS, tmp_path / "configs")
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="200")
     done = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
+    for expect in EXPECTED[command]:
+        if expect.startswith("file "):
+            name, _, text = expect[5:].partition(": ")
+            assert text in (tmp_path / name).read_text(encoding="utf-8"), (name, text)
+        else:
+            assert re.search(expect, done.stdout), (expect, done.stdout)
 
 
 def test_readme_python_example_prints_what_it_says(monkeypatch):

@@ -84,11 +84,12 @@ def test_overdamped_table1_at_500rpm_decays_at_the_slow_root():
     a, c, kk = inertia_A(d), d.c, stiffness(eq, w, d)
     assert c * c > 4 * a * kk, "overdamped"
     slow = (-c + math.sqrt(c * c - 4 * a * kk)) / (2 * a)
-    (run,) = simulate([d], SpeedProfile.constant(w), theta0=[eq + 1e-5], t_end=1.0, rtol=1e-12, atol=1e-18, samples=1001)
+    # atol well below the deviation (1e-5 decaying to 1e-10) but not at the floor of round-off
+    (run,) = simulate([d], SpeedProfile.constant(w), theta0=[eq + 1e-5], t_end=1.0, rtol=1e-12, atol=1e-16, samples=1001)
     x = run.theta - eq
     i, j = 600, 900
     rate = math.log(x[j] / x[i]) / (run.t[j] - run.t[i])
-    assert rate == pytest.approx(slow, rel=1e-5)
+    assert rate == pytest.approx(slow, rel=1e-6)
 
 
 def test_underdamped_oscillation_matches_complex_roots():

@@ -7,7 +7,7 @@ follow from them, Lagrange's equation for θ under (H3) φ' = ω(t) and (H4) ψ'
 gives θ'', and that is compared with
 
 * the printed forms of eqs. 1, 2, 3, 6 and 7 of the paper and the corrected eq. 10 of
-  MODEL.md (symbolically: the difference is exactly 0);
+  docs/model.md#eq-10-correction (symbolically: the difference is exactly 0);
 * the code's ``inertia_M2``, ``follower_inertia``, ``centrifugal_H``, ``inertia_J3``,
   ``static_moment`` and ``acceleration`` (numerically, many random designs and states);
 * the code's equilibrium polynomial form ``EquilibriumProblem`` and its derivatives in
@@ -255,7 +255,7 @@ def theta_equation(L):
 
 
 def model_residual(n: int):
-    """MODEL.md's corrected eq. 10 written with sympy, as residual (= 0)."""
+    """The corrected eq. 10 (docs/model.md#eq-10-correction) written with sympy, as residual (= 0)."""
     A = rho + mG * l**2
     B = mG * r * l
     J3 = 2 * rho
@@ -449,7 +449,7 @@ def test_follower_height_from_plane_matches_eq4(derivation):
     assert _is_zero(z - (r * sp.tan(th) * (1 + sp.sin(ph_s - alpha)) + h))
     # (H2): bottom dead centre (z = h) where the follower axis passes the pivot
     assert _is_zero(z.subs(alpha, ph_s + sp.pi / 2) - h)
-    # stroke 2 r tan θ (MODEL.md, displacement)
+    # stroke 2 r tan θ (docs/model.md#displacement)
     assert _is_zero(z.subs(alpha, ph_s - sp.pi / 2) - z.subs(alpha, ph_s + sp.pi / 2) - 2 * r * sp.tan(th))
 
 

@@ -93,7 +93,7 @@ def test_failure_fraction_converges_to_the_exact_probability():
     assert 0.1 < exact < 0.2
     widths = []
     for seed, n in ((11, 4_096), (12, 16_384), (13, 65_536)):
-        res = tolerance(design, variations, env, n, seed=seed, workers=2, block_size=8192)
+        res = tolerance(design, variations, env, n, seed=seed, block_size=8192)
         lo, hi = res.fail_ci
         assert lo <= exact <= hi, (n, res.fail_fraction, exact)
         assert res.reasons["fold"] == res.failures
@@ -111,19 +111,19 @@ def test_wilson_interval():
 def test_same_seed_same_numbers_whatever_the_arrangement():
     texts = ["k=10%", "mG=1%", "theta_bar=1deg:uniform", "rho=5%"]
     design, variations, env = case(DELTA1, texts, NEAR_FOLD)
-    kw = dict(seed=7, block_size=2048)
-    reference = tolerance(design, variations, env, 20_000, **kw)
-    assert 0 < reference.failures < 20_000
+    kw = dict(seed=7, block_size=1024)
+    n = 9_000  # nine blocks, the last one short
+    reference = tolerance(design, variations, env, n, **kw)
+    assert 0 < reference.failures < n
     _, shuffled, _ = case(DELTA1, texts[::-1], NEAR_FOLD)
     for other in (
-        tolerance(design, variations, env, 20_000, blocks_per_task=3, **kw),
-        tolerance(design, variations, env, 20_000, workers=2, **kw),
-        tolerance(design, variations, env, 20_000, workers=2, blocks_per_task=4, **kw),
-        tolerance(design, shuffled, env, 20_000, **kw),
+        tolerance(design, variations, env, n, blocks_per_task=3, **kw),
+        tolerance(design, variations, env, n, workers=2, blocks_per_task=2, **kw),
+        tolerance(design, shuffled, env, n, **kw),
     ):
         assert other.as_dict() == reference.as_dict()
         assert np.array_equal(other.hist_pass, reference.hist_pass) and np.array_equal(other.hist_fail, reference.hist_fail)
-    assert tolerance(design, variations, env, 20_000, seed=8, block_size=2048).as_dict() != reference.as_dict()
+    assert tolerance(design, variations, env, n, seed=8, block_size=1024).as_dict() != reference.as_dict()
 
 
 def test_dask_cluster_gives_the_local_numbers():

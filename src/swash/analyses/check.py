@@ -3,7 +3,7 @@
 Along an equilibrium curve of eq. 10/11 the speed has a closed form: with the centrifugal
 term G(θ) of :func:`swash.model.centrifugal_G` and the load N(θ) = M − k (θ − θ̄),
 
-    ω²(θ) = N(θ) / G(θ)                                   (the model notes, "Equilibria")
+    ω²(θ) = N(θ) / G(θ)                                   (docs/model.md#equilibria)
 
 The operating branch starts at rest at θs, where N(θs) = 0 (θs = θ̄ + M/k), and is followed
 in θ in the direction in which ω² grows, up to the first of: a fold (dω²/dθ = 0, where
@@ -12,7 +12,7 @@ model's range. Before that event ω² grows monotonically, the branch is stable
 (f_θ > 0) and θ moves monotonically, so the envelope test reduces to a few root
 solves, done for many designs at once. When G(θs) = 0 the branch is θ ≡ θs (as θ = 0
 for θ̄ = 0, M = 0), stable while f_θ = ω² G'(θs) + k > 0: it loses stability at a
-branch point. This criterion is the project's own (the model notes, "The envelope check").
+branch point. This criterion is the project's own (docs/model.md#envelope-check).
 """
 
 from __future__ import annotations

@@ -1,7 +1,6 @@
 """The operating branch of many designs at once, followed through ω²(θ) = N(θ)/G(θ).
 
-N(θ) = M − k (θ − θ̄) is the load and G(θ) the centrifugal term (the model notes,
-"The envelope check"). Everything is vectorised over designs: 1-D arrays hold one value
+N(θ) = M − k (θ − θ̄) is the load and G(θ) the centrifugal term (docs/model.md#envelope-check). Everything is vectorised over designs: 1-D arrays hold one value
 per design, 2-D arrays (designs, points) a grid of θ per design.
 """
 

@@ -1,4 +1,4 @@
-"""The basis g_j(θ) of the static moment and its θ-derivatives (the model notes, "Equilibria").
+"""The basis g_j(θ) of the static moment and its θ-derivatives (docs/model.md#equilibria).
 
 f(θ) = Σ_j a_j g_j(θ) with g = (sin θ cos θ, sin θ, tan θ + tan³θ, θ, 1): eq. 10's static
 part, with sec⁴θ cos θ sin θ = tan θ + tan³θ so that every term is finite wherever tan θ

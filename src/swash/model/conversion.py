@@ -29,7 +29,7 @@ class DalRange:
 
 
 def dal_range(mG: float, rho: float, r: float, delta: int) -> DalRange:
-    """Attainable Λδ (MODEL.md): δ = 0, Λ0 ≥ 2√(ρ/m_G)/r at l = √(ρ/m_G);
+    """Attainable Λδ (docs/model.md#equivalent-designs): δ = 0, Λ0 ≥ 2√(ρ/m_G)/r at l = √(ρ/m_G);
     δ = 1, Λ1 ≥ Λ1(l*) at l* = [−4ρ + √(16ρ² + 4 m_G r² ρ)] / (2 m_G r)."""
     if rho == 0.0:
         return DalRange(delta, 0.0, None)

@@ -1,4 +1,4 @@
-"""Inertia terms and the reduced equation of motion (paper eqs. 9-11, the model notes).
+"""Inertia terms and the reduced equation of motion (paper eqs. 9-11, docs/model.md#equation-of-motion).
 
 Every function works elementwise on numpy arrays of θ (rad), θ' (rad/s) and ω (rad/s);
 the ``*_terms`` forms take the coefficients A, B + δJ3, MP0 directly, which may be arrays
@@ -54,7 +54,7 @@ def inertia_M2(theta, d: Design):
 
 
 def centrifugal_H(theta, d: Design):
-    """H(θ) = (A − MP(θ)) cos θ − B (eq. 10, corrected in the model notes)."""
+    """H(θ) = (A − MP(θ)) cos θ − B (eq. 10, corrected: docs/model.md#eq-10-correction)."""
     return (inertia_A(d) - follower_inertia(theta, d)) * np.cos(theta) - inertia_B(d)
 
 
@@ -102,7 +102,7 @@ def stiffness(theta, omega, d: Design):
 
 
 def speed_squared(theta, A, Bd, P0, k, theta_bar, M, order: int = 0):
-    """ω²(θ) = N(θ)/G(θ) along an equilibrium curve, N = M − k (θ − θ̄) (the model notes), or its θ-derivative.
+    """ω²(θ) = N(θ)/G(θ) along an equilibrium curve, N = M − k (θ − θ̄) (docs/model.md#equilibria), or its θ-derivative.
 
     Where G = 0 the result is ±inf or NaN; callers mask those.
     """

@@ -4,8 +4,7 @@ Every layer reads it: spec validation (the domain rule and its wording), the swe
 `bifurcate` and `map` (which parameters may be swept, and their default ranges), the
 fields `tolerance` may vary, and the tables and plots (how people read a value: ω in
 rpm, angles in degrees, lengths in mm). A rule is written here once, so it has one
-wording and one behaviour everywhere (see the model notes, "Symbols, units and
-conventions").
+wording and one behaviour everywhere (docs/model.md#symbols).
 
 The domain of each parameter is the physical range the model is meant for, wide enough
 for any real compressor or pump and narrow enough that no product of the model's

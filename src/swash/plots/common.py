@@ -45,7 +45,7 @@ def symbol(name: str) -> str:
 
 
 def displacement_cc(theta, n: int, bore: float, r: float):
-    """Displacement per revolution n π d²/4 · 2 r tan θ, in cm³ (the model notes, "Displacement")."""
+    """Displacement per revolution n π d²/4 · 2 r tan θ, in cm³ (docs/model.md#displacement)."""
     return n * math.pi * bore**2 / 4.0 * 2.0 * r * np.tan(theta) * 1e6
 
 

@@ -6,8 +6,7 @@ of one axis q (v = q, or v = q² for ω), f = α(θ, p) + v β(θ, p) with p the
 and f = f_θ = 0 eliminate v: v = −α/β = −α_θ/β_θ, h(θ, p) = α_θ β − α β_θ = 0, a plane
 curve that :func:`swash.numerics.continuation.trace_all` traces with exact derivatives
 (jets). Where f is quadratic in both axes, v is eliminated by the resultant of f and f_θ.
-A fold of the h-curve in p is a cusp (f = f_θ = f_θθ = 0). See the model notes,
-"Two-parameter maps".
+A fold of the h-curve in p is a cusp (f = f_θ = f_θθ = 0). See docs/model.md#stability-maps.
 """
 
 from __future__ import annotations
