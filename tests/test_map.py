@@ -21,7 +21,8 @@ from swash.analyses.envelope import Envelope
 from swash.analyses.stability_map import Axis, dal_one_curves, design_at, fold_curves, stability_map, verdict_grid
 from swash.cli.map import command as map_command
 from swash.errors import InputError
-from swash.model import EquilibriumProblem, basis, dal_value, static_moment
+from swash.model import EquilibriumProblem, dal_value, static_moment
+from swash.model.basis import basis
 from swash.model.polynomial import parameter_coefficients
 
 

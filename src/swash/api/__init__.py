@@ -15,8 +15,6 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from ..analyses.dal import DalRow, dal_rows
-from ..analyses.envelope import DEFAULT_ENVELOPE, Envelope
 from ..analyses.results import Source
 from ..errors import InputError
 from ..io.spec import Spec
@@ -99,9 +97,11 @@ def _bounds(option, operating, name: str, default: tuple[float, float]):
     return (default[0] if lo is None else lo, default[1] if hi is None else hi), "spec"
 
 
-def envelope(spec: Spec | Design, omega=None, theta=None) -> Envelope:
+def envelope(spec: Spec | Design, omega=None, theta=None):
     """The operating envelope: each bound from the options, else the spec's [operating] table, else
     the defaults (0 to 1,500 rpm, 0° to 30°); ``source`` says which were used."""
+    from ..analyses.envelope import DEFAULT_ENVELOPE, Envelope
+
     operating = spec.operating if isinstance(spec, Spec) else None
     w_lo, w_hi, t_lo, t_hi = DEFAULT_ENVELOPE
     (w_lo, w_hi), src_w = _bounds(_span(omega, "--omega", "angular_speed"), operating, "omega", (w_lo, w_hi))
@@ -119,8 +119,10 @@ def envelope(spec: Spec | Design, omega=None, theta=None) -> Envelope:
 
 # -- the analyses ------------------------------------------------------------------------
 
-def dal(spec: Spec | Design, lambdas: list[float] | None = None) -> list[DalRow]:
-    """Λ0, Λ1, Λδ, Cδ, Kδ, ν (eqs. 12-13) at the design's λ, or at each of ``lambdas``."""
+def dal(spec: Spec | Design, lambdas: list[float] | None = None) -> list:
+    """Λ0, Λ1, Λδ, Cδ, Kδ, ν (eqs. 12-13) at the design's λ, or at each of ``lambdas`` (DalRow results)."""
+    from ..analyses.dal import dal_rows
+
     if lambdas is not None:
         for lam in lambdas:
             problem = PARAMETERS["lambda"].problem(lam)

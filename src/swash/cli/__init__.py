@@ -1,6 +1,8 @@
 """The `swash` command line: a thin layer over the API, one module per command.
 
-Every command module defines ``NAME`` and ``command``; all are registered the same way.
+Every command module defines ``NAME`` and ``command``; all are registered the same way, by
+:func:`make_app`. A run of one command builds (and imports) that command alone, so start-up
+does not grow with the number of commands; `swash --help` builds them all.
 Exit codes: 0 ok, 1 the design fails what was asked, 2 bad input or usage, 3 a bug.
 """
 
@@ -8,28 +10,55 @@ from __future__ import annotations
 
 import importlib
 import os
+import sys
+import types
 
-# pydantic looks for plugins in every installed package's entry points (about 13 ms at each
-# start); the command line uses none. A user who sets the variable keeps their setting.
-os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+
+def _without_pydantic_plugins() -> None:
+    """The command line uses no pydantic plugins: skip pydantic's search for them.
+
+    pydantic imports importlib.metadata to read every installed package's entry points at
+    the first model it builds (about 15 ms of every start). Unless the user asked for
+    plugins (PYDANTIC_DISABLE_PLUGINS set to anything else), the loader is one that finds
+    none, as PYDANTIC_DISABLE_PLUGINS=__all__ would after the import.
+    """
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    if os.environ["PYDANTIC_DISABLE_PLUGINS"] == "__all__" and "pydantic.plugin._loader" not in sys.modules:
+        loader = types.ModuleType("pydantic.plugin._loader")
+        loader.get_plugins = lambda: ()
+        sys.modules["pydantic.plugin._loader"] = loader
+
+
+_without_pydantic_plugins()
 
 import typer  # noqa: E402
 
 COMMANDS = ("dal", "convert", "simulate", "bifurcate", "check", "map", "tolerance", "schema")
 """The commands in the order `swash --help` lists them (each a module of this package)."""
+HELP = ("Dynamics of the variable-stroke swash plate mechanism: DAL, equivalent designs, "
+        "simulations and bifurcation diagrams.")
 
-app = typer.Typer(
-    add_completion=False,
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    help="Dynamics of the variable-stroke swash plate mechanism: DAL, equivalent designs, "
-    "simulations and bifurcation diagrams.",
-)
 
-for _name in COMMANDS:
-    _module = importlib.import_module(f"{__name__}.{_name}")
-    app.command(_module.NAME)(_module.command)
+def make_app(names: tuple[str, ...] = COMMANDS) -> typer.Typer:
+    """The typer app with the commands ``names`` registered."""
+    app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
+
+    @app.callback()
+    def swash() -> None:  # a group even with one command registered
+        pass
+
+    for name in names:
+        module = importlib.import_module(f"{__name__}.{name}")
+        app.command(module.NAME)(module.command)
+    return app
+
+
+def __getattr__(name: str):
+    if name == "app":  # the whole app, for tests and embedding
+        return make_app()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def main() -> None:
-    app()
+    args = sys.argv[1:]
+    make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)()

@@ -7,13 +7,13 @@ error (a bug in swash, never a verdict on the design).
 from __future__ import annotations
 
 import functools
+import math
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
-from rich.markup import escape
 
 from ..errors import InputError, SpecError
 
@@ -147,11 +147,22 @@ def print_json(documents: list[dict]) -> None:
     print(to_json(documents))
 
 
+def fmt(value: float | None, digits: int = 6) -> str:
+    """A number for a table: significant digits, '-' for none."""
+    if value is None:
+        return "-"
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return f"{value:.{digits}g}"
+
+
 def title(result) -> str:
     """How tables and figures name a result's design (verbatim in tables: escape markup)."""
     return result.source.title
 
 
-def cell(text: str) -> str:
-    """A user string inside a rich table, shown verbatim."""
-    return escape(text)
+def cell(text: str):
+    """A user string inside a rich table or title, shown verbatim (never read as markup)."""
+    from rich.text import Text
+
+    return Text(text)

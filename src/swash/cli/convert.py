@@ -64,7 +64,7 @@ def command(
 
 def show(report, console) -> None:
     """Old and new designs side by side, then what was scaled and why."""
-    from ..io.writers import fmt
+    from .common import fmt
     from ..model import dimensionless_form
 
     result = report.conversion

@@ -24,7 +24,7 @@ def command(
 ) -> None:
     """Dimensionless arm length Λδ, Cδ, Kδ, ν (eqs. 12-13) and the stability of θ = 0."""
     from .. import api
-    from ..io.writers import fmt
+    from .common import fmt
 
     sweep = None
     if lambdas is not None:

@@ -78,7 +78,7 @@ def contents(result):
 
 def show_tolerance(doc: dict, title: str) -> None:
     """The human report: Λδ statistics, failures with their reasons, the sensitivity ranking."""
-    from ..io.writers import fmt
+    from .common import fmt
 
     e, d = doc["envelope"], doc["dal"]
     def rpm(w):

@@ -6,14 +6,13 @@ same way in every spec table, every option and every sweep. Loading files lives 
 :mod:`swash.io.spec_files`.
 """
 
-from __future__ import annotations
-
+# No `from __future__ import annotations` here: pydantic would then evaluate every field's
+# annotation from a string when the models are built, at every start of the command line.
 import math
 from functools import partial
 from typing import Annotated, Any, Literal
 
 from pydantic import (
-    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -29,18 +28,17 @@ from ..model.parameters import FOLLOWER_COUNT, PARAMETERS, SI_UNITS, SWEEPABLE
 from .units import parse_span, to_si
 
 
-def _quantity(dimension: str, value: Any) -> float:
+def _quantity(name: str, value: Any) -> float:
+    """The value in SI, checked against the registry's rule for ``name``."""
+    p = PARAMETERS[name]
     try:
-        return to_si(value, dimension)
+        number = to_si(value, p.dimension)
     except QuantityError as exc:
         raise ValueError(str(exc)) from None
-
-
-def _in_domain(name: str, value: float) -> float:
-    problem = PARAMETERS[name].problem(value)
+    problem = p.problem(number)
     if problem is not None:
         raise ValueError(problem)
-    return value
+    return number
 
 
 def _schema(name: str, description: str) -> dict:
@@ -58,13 +56,8 @@ def Quantity(name: str, description: str | None = None) -> Any:
     """A float field in SI, checked against the registry's rule for ``name``; units allowed."""
     p = PARAMETERS[name]
     text = description or p.description
-    return Annotated[
-        float,
-        BeforeValidator(partial(_quantity, p.dimension)),
-        AfterValidator(partial(_in_domain, name)),
-        WithJsonSchema(_schema(name, text)),
-        Field(description=text),
-    ]
+    return Annotated[float, BeforeValidator(partial(_quantity, name)), WithJsonSchema(_schema(name, text)),
+                     Field(description=text)]
 
 
 def _integer(value: Any) -> Any:
@@ -107,7 +100,7 @@ class Operating(_Table):
     theta_max: Quantity("theta", "largest allowed swash angle") | None = None
 
     @model_validator(mode="after")
-    def _check_order(self) -> Operating:
+    def _check_order(self) -> "Operating":
         _ordered(self, ("omega_min", "omega_max"), ("theta_min", "theta_max"))
         return self
 
@@ -126,7 +119,7 @@ class Stops(_Table):
     restitution: Quantity("restitution") = 0.0
 
     @model_validator(mode="after")
-    def _check_order(self) -> Stops:
+    def _check_order(self) -> "Stops":
         _ordered(self, ("theta_min", "theta_max"))
         return self
 
@@ -181,7 +174,7 @@ class Spec(_Table):
     _source: str | None = PrivateAttr(None)
 
     @model_validator(mode="after")
-    def _one_arm(self) -> Spec:
+    def _one_arm(self) -> "Spec":
         if (self.lam is None) == (self.l is None):
             raise ValueError("give exactly one of `lambda` or `l`")
         problem = PARAMETERS["l"].problem(self.arm_length)

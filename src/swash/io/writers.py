@@ -9,7 +9,6 @@ temporary one behind.
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -30,15 +29,6 @@ def cell(value: Any) -> str:
 def to_json(data: Any) -> str:
     """JSON text; a NaN or infinity is a bug, never an output."""
     return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False)
-
-
-def fmt(value: float | None, digits: int = 6) -> str:
-    """A number for a table: significant digits, '-' for none."""
-    if value is None:
-        return "-"
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return f"{value:.{digits}g}"
 
 
 def _umask() -> int:

@@ -1,67 +1,59 @@
-"""The pure model core: equations, DAL, equilibria and equivalent designs (numpy only)."""
+"""The pure model core: equations, DAL, equilibria and equivalent designs (numpy only).
 
-from .basis import basis, scaled_basis
-from .coefficients import Coefficients, inertia_terms, moment_rows
-from .conversion import Conversion, DalRange, arm_lengths, convert, dal_range
-from .dal import DimensionlessForm, dal_value, dimensionless_form, trivial_stability
-from .design import Design
-from .equations import (
-    acceleration,
-    acceleration_terms,
-    centrifugal_B,
-    centrifugal_G,
-    centrifugal_G_slope,
-    centrifugal_H,
-    follower_inertia,
-    follower_inertia_0,
-    inertia_A,
-    inertia_B,
-    inertia_J3,
-    inertia_M2,
-    speed_squared,
-    static_moment,
-    stiffness,
-)
-from .equilibrium import EquilibriumProblem, coefficients, parameter_value
-from .parameters import PARAMETERS, RPM, SWEEPABLE, Parameter, parameter
+Names are imported from their modules on first use, so a command loads only the parts it needs.
+No name here is also the name of one of its modules (import ``basis`` from
+``swash.model.basis``): importing a module binds its name on the package.
+"""
 
-__all__ = [
-    "PARAMETERS",
-    "RPM",
-    "SWEEPABLE",
-    "Coefficients",
-    "Conversion",
-    "DalRange",
-    "Design",
-    "DimensionlessForm",
-    "EquilibriumProblem",
-    "Parameter",
-    "acceleration",
-    "acceleration_terms",
-    "arm_lengths",
-    "basis",
-    "centrifugal_B",
-    "centrifugal_G",
-    "centrifugal_G_slope",
-    "centrifugal_H",
-    "coefficients",
-    "convert",
-    "dal_range",
-    "dal_value",
-    "dimensionless_form",
-    "follower_inertia",
-    "follower_inertia_0",
-    "inertia_A",
-    "inertia_B",
-    "inertia_J3",
-    "inertia_M2",
-    "inertia_terms",
-    "moment_rows",
-    "parameter",
-    "parameter_value",
-    "scaled_basis",
-    "speed_squared",
-    "static_moment",
-    "stiffness",
-    "trivial_stability",
-]
+from __future__ import annotations
+
+import importlib
+
+_WHERE = {
+    "acceleration": "equations",
+    "acceleration_terms": "equations",
+    "arm_lengths": "conversion",
+    "centrifugal_B": "equations",
+    "centrifugal_G": "equations",
+    "centrifugal_G_slope": "equations",
+    "centrifugal_H": "equations",
+    "Coefficients": "coefficients",
+    "Conversion": "conversion",
+    "convert": "conversion",
+    "dal_range": "conversion",
+    "dal_value": "dal",
+    "DalRange": "conversion",
+    "Design": "design",
+    "dimensionless_form": "dal",
+    "DimensionlessForm": "dal",
+    "EquilibriumProblem": "equilibrium",
+    "follower_inertia": "equations",
+    "follower_inertia_0": "equations",
+    "inertia_A": "equations",
+    "inertia_B": "equations",
+    "inertia_J3": "equations",
+    "inertia_M2": "equations",
+    "inertia_terms": "coefficients",
+    "moment_rows": "coefficients",
+    "Parameter": "parameters",
+    "parameter": "parameters",
+    "parameter_value": "equilibrium",
+    "PARAMETERS": "parameters",
+    "RPM": "parameters",
+    "scaled_basis": "basis",
+    "speed_squared": "equations",
+    "static_moment": "equations",
+    "stiffness": "equations",
+    "SWEEPABLE": "parameters",
+    "trivial_stability": "dal",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

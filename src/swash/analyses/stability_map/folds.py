@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import InputError
-from ...model import Design, basis, scaled_basis
+from ...model import Design
+from ...model.basis import basis, scaled_basis
 from ...model.parameters import theta_limit
 from ...model.polynomial import parameter_coefficients
 from ...numerics.continuation import Window, trace_all
