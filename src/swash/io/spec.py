@@ -71,6 +71,13 @@ def _integer(value: Any) -> Any:
     return value
 
 
+def _name(value: Any) -> Any:
+    """A name is text; a YAML `name: 2024` is read as a number and given back as written."""
+    if isinstance(value, bool):
+        raise ValueError(f"must be text, not a boolean; got {value!r}")
+    return str(value) if isinstance(value, (int, float)) else value
+
+
 class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", populate_by_name=True)
 
@@ -154,7 +161,7 @@ class Sweep(_Table):
 class Spec(_Table):
     """A swash plate design (paper Table 1 and eqs. 10-12)."""
 
-    name: str | None = Field(None, description="a label for outputs")
+    name: Annotated[str | None, BeforeValidator(_name)] = Field(None, description="a label for outputs")
     mG: Quantity("mG")
     rho: Quantity("rho")
     r: Quantity("r")

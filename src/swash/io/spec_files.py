@@ -6,6 +6,8 @@ the file and the field.
 
 from __future__ import annotations
 
+import re
+import reprlib
 import sys
 import tomllib
 from pathlib import Path
@@ -20,13 +22,24 @@ from .spec import Spec
 STDIN = "-"
 
 
+MAX_DEPTH = 64
+"""Tables and arrays nested deeper than this are refused (a spec needs two levels)."""
+SHOWN = reprlib.Repr()
+SHOWN.maxstring, SHOWN.maxother, SHOWN.maxlist, SHOWN.maxdict, SHOWN.maxlevel = 60, 60, 6, 6, 3
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def _describe(error: dict) -> str:
     loc = ".".join(str(p) for p in error["loc"]) or "(top level)"
     kind, msg = error["type"], error["msg"]
+    shown = SHOWN.repr(error.get("input"))
     if kind == "missing":
         return f"`{loc}` is missing"
     if kind == "extra_forbidden":
-        return f"`{loc}` is not a known key (got {error['input']!r}); see `swash schema`"
+        return f"`{loc}` is not a known key (got {shown}); see `swash schema`"
     if kind == "value_error":
         msg = msg.removeprefix("Value error, ")
     elif kind == "literal_error":
@@ -36,54 +49,115 @@ def _describe(error: dict) -> str:
     text = f"`{loc}`: {msg}" if loc != "(top level)" else msg
     shows_input = kind == "value_error" or isinstance(error.get("input"), dict)
     if "input" in error and not shows_input:
-        text += f"; got {error['input']!r}"
-    return text
+        text += f"; got {shown}"
+    return _one_line(text)
+
+
+def _strict_yaml_loader():
+    """PyYAML's safe loader with YAML 1.2's plain scalars, refusing duplicate keys.
+
+    YAML 1.1 reads `1:30` as 90 (base 60), `yes` as true, `1_000` as 1000 and `1e-4` as a
+    string; here only plain decimal numbers, true/false and null are resolved, every other
+    scalar stays text for the one quantity parser, and a key given twice is an error.
+    """
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.yaml_implicit_resolvers = {
+        k: [(tag, rx) for tag, rx in v if tag not in (
+            "tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:bool", "tag:yaml.org,2002:timestamp")]
+        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|false|True|False|TRUE|FALSE)$"),
+                                 list("tTfF"))
+    Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
+    Loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?$"), list("-+0123456789."))
+
+    def mapping(loader, node, deep=False):
+        keys = []
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in keys:
+                raise yaml.constructor.ConstructorError(None, None, f"the key {key!r} is given twice",
+                                                        key_node.start_mark)
+            keys.append(key)
+        return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+    Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                           lambda loader, node: mapping(loader, node, deep=True))
+    return Loader
+
+
+def _yaml_problem(exc) -> str:
+    """A YAML error as "line N: what", on one line."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc)
+    where = f"line {mark.line + 1}: " if mark is not None else ""
+    return _one_line(f"{where}{problem}")
+
+
+def _yaml(text: str):
+    import yaml
+
+    return yaml.load(text, Loader=_strict_yaml_loader())
+
+
+def _depth(data: Any, level: int = 0) -> int:
+    if level > MAX_DEPTH:
+        return level
+    if isinstance(data, dict):
+        return max([_depth(v, level + 1) for v in data.values()], default=level)
+    if isinstance(data, list):
+        return max([_depth(v, level + 1) for v in data], default=level)
+    return level
+
+
+def _parse_yaml(text: str, label: str) -> Any:
+    import yaml
+
+    try:
+        return _yaml(text)
+    except yaml.YAMLError as exc:
+        raise SpecError([f"{label}: not valid YAML: {_yaml_problem(exc)}"]) from None
+
+
+def _parse_toml(text: str, label: str, suffix: str) -> Any:
+    """TOML; standard input or an unknown suffix may also be YAML, the other format."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        data = None
+        if suffix != ".toml":
+            try:
+                data = _parse_yaml(text, label)
+            except SpecError:
+                pass
+        if not isinstance(data, dict):
+            other = "" if suffix == ".toml" else " (nor YAML)"
+            raise SpecError([f"{label}: not valid TOML{other}: {_one_line(exc)}"]) from None
+        return data
 
 
 def _parse(text: str, label: str, suffix: str) -> dict:
-    if suffix in (".yaml", ".yml"):
-        import yaml
-
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise SpecError([f"{label}: not valid YAML: {exc}".replace("\n", " ")]) from None
-    else:
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            data = None
-            if suffix != ".toml":  # standard input or an unknown suffix: YAML is the other format
-                import yaml
-
-                try:
-                    data = yaml.safe_load(text)
-                except yaml.YAMLError:
-                    pass
-            if not isinstance(data, dict):
-                other = "" if suffix == ".toml" else " (nor YAML)"
-                raise SpecError([f"{label}: not valid TOML{other}: {exc}"]) from None
+    try:
+        data = _parse_yaml(text, label) if suffix in (".yaml", ".yml") else _parse_toml(text, label, suffix)
+    except RecursionError:
+        raise SpecError([f"{label}: tables or arrays are nested too deeply"]) from None
     if not isinstance(data, dict):
         raise SpecError([f"{label}: expected a table of keys such as `mG = 0.5`, got {type(data).__name__}"])
-    return data
-
-
-def _yaml_numbers(data: Any) -> Any:
-    """PyYAML reads `1e-4` as a string: a string that is a plain number becomes one (not `name`)."""
-    if isinstance(data, dict):
-        return {k: v if k == "name" else _yaml_numbers(v) for k, v in data.items()}
-    if isinstance(data, str):
-        try:
-            return float(data)
-        except ValueError:
-            return data
+    if _depth(data) > MAX_DEPTH:
+        raise SpecError([f"{label}: tables or arrays are nested too deeply"])
     return data
 
 
 def spec_from_dict(data: dict, label: str = "spec") -> Spec:
     """Validate a mapping as a spec; raise SpecError with one message per problem."""
     try:
-        spec = Spec.model_validate(_yaml_numbers(data))
+        spec = Spec.model_validate(data)
     except ValidationError as exc:
         raise SpecError([f"{label}: {_describe(e)}" for e in exc.errors()]) from None
     spec._source = label
@@ -94,11 +168,11 @@ def load_spec(path: str | Path) -> Spec:
     """Read and validate a TOML or YAML spec; ``-`` reads standard input."""
     label = str(path)
     if label == STDIN:
-        text, label, suffix = sys.stdin.read(), "<stdin>", ""
+        text, label, suffix = sys.stdin.read().removeprefix("\ufeff"), "<stdin>", ""
     else:
         p = Path(path)
         try:
-            text = p.read_text(encoding="utf-8")
+            text = p.read_text(encoding="utf-8-sig")  # a byte-order mark (as Excel writes) is no key
         except FileNotFoundError:
             raise SpecError([f"{label}: no such file"]) from None
         except IsADirectoryError:
@@ -129,12 +203,24 @@ def design_to_dict(d: Design, name: str | None, template: Spec | None = None) ->
     return out
 
 
+def _rounded(data: Any) -> Any:
+    """Floats to 15 significant digits: 0.2, not 0.19999999999999998 after a round trip."""
+    if isinstance(data, dict):
+        return {k: _rounded(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_rounded(v) for v in data]
+    if isinstance(data, float):
+        return float(f"{data:.15g}")
+    return data
+
+
 def dump_spec(data: dict, suffix: str) -> str:
-    """Serialise a spec mapping as TOML (default) or YAML (suffix .yaml/.yml)."""
+    """Serialise a spec mapping as TOML (default) or YAML (suffix .yaml/.yml), floats to 15 digits."""
+    data = _rounded(data)
     if suffix.lower() in (".yaml", ".yml"):
         import yaml
 
-        return yaml.safe_dump(data, sort_keys=False)
+        return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
     import tomli_w
 
     return tomli_w.dumps(data)

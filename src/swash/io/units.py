@@ -1,4 +1,16 @@
-"""Quantities in specs and options: SI numbers, or strings with a unit ("35 mm").
+"""Quantities in specs and options: SI numbers, or strings with a unit ("35 mm", "−20 deg").
+
+One parser for every value a user writes. Its rules:
+
+* A bare number is SI. A string may carry a unit of the field's dimension.
+* The minus sign may be "-" or the typographic "−" (U+2212); dashes (–, —) are refused, as
+  are commas, so that neither a decimal comma ("3,5 cm") nor a thousands separator
+  ("1,500 rpm") is ever misread; booleans are never numbers.
+* Angles are a dimension of their own: an angle needs an angle unit ("20 deg", or a bare
+  number in rad), and a dimensionless field refuses one ("lambda = 20 deg").
+* Every bare frequency of a rotational speed means revolutions per unit time: "50 Hz",
+  "3000 1/min", "3000 min^-1", "3000 rpm" and "3000 rev/min" are all 3000 rpm. A speed
+  with an angle in its unit ("100 rad/s", "20 deg/s") is taken as written.
 
 pint is imported only when a string holds a unit, so SI-only specs start fast.
 """
@@ -7,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 from ..errors import QuantityError
 from ..model.parameters import SI_UNITS
@@ -22,24 +35,58 @@ PINT_UNITS = {
     "moment": "N * m",
     "time": "s",
     "dimensionless": "dimensionless",
+    "pressure": "Pa",
+    "volume": "m**3",
+    "temperature": "K",
 }
 """The SI unit of each dimension in pint's spelling."""
+RADIAN_POWER = {"angle": 1, "angular_speed": 1, "stiffness": -1, "damping": -1}
+"""The power of the radian in each dimension's unit; a unit without the radian is allowed
+for stiffness and damping (per radian implied), read as revolutions for a speed, and
+refused for an angle. Every other dimension has no radian."""
 MAX_GRID = 100_000
 """The most values a START:STOP:STEP grid may have."""
+MINUS_SIGNS = "\u2212\ufe63\uff0d"
+"""Characters read as a minus sign: the mathematical minus, and its small and full-width forms."""
+DASHES = "\u2010\u2011\u2012\u2013\u2014\u2015"
+SPACES = "\u00a0\u2009\u202f\u2007"
+TYPOGRAPHY = {"·": "*", "⋅": "*", "×": "*", "²": "**2", "³": "**3", "⁻¹": "**-1", "⁻²": "**-2", "μ": "u", "µ": "u"}
+"""Typographic unit spellings ("kg·m²", "N·m/rad", "min⁻¹") and what pint reads for them."""
+NUMBER = re.compile(r"[+-]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][+-]?\d+)?")
+WITH_UNIT = re.compile(NUMBER.pattern + r"\s*(?P<unit>(?:[A-Za-z%°]|1\s*/|/)\S*(?:\s+\S+)*)")
+"""A number, then a unit that starts with a letter, %, ° or a reciprocal (1/min, /s)."""
 
 
 @functools.lru_cache(maxsize=1)
 def unit_registry():
     import pint
 
-    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg.define("rev = turn")
+    return ureg
+
+
+def normalise(text: str) -> str:
+    """The text with typographic minus signs, spaces and unit symbols in plain spelling.
+
+    Raises QuantityError for a comma or a dash, which would be misread.
+    """
+    for ch in MINUS_SIGNS:
+        text = text.replace(ch, "-")
+    for ch in SPACES:
+        text = text.replace(ch, " ")
+    if any(ch in text for ch in DASHES):
+        raise QuantityError(f"{text!r} holds a dash; write a minus sign as - (or −)")
+    if "," in text:
+        raise QuantityError(f"{text!r} holds a comma; write decimals with a point (3.5, not 3,5) "
+                            "and no thousands separators")
+    for old, new in TYPOGRAPHY.items():
+        text = text.replace(old, new)
+    return text.strip()
 
 
 def to_si(value: object, dimension: str) -> float:
-    """Convert a number (already SI) or a string such as "3000 rpm" to a finite SI float.
-
-    Angular speed in Hz (kHz, ...) means revolutions per second (50 Hz = 3000 rpm).
-    """
+    """A number (already SI) or a string such as "3000 rpm" as a finite SI float (module doc)."""
     number = _to_si(value, dimension)
     if not math.isfinite(number):
         raise QuantityError(f"must be finite; got {value!r}")
@@ -48,37 +95,58 @@ def to_si(value: object, dimension: str) -> float:
 
 def _to_si(value: object, dimension: str) -> float:
     if isinstance(value, bool):
-        raise QuantityError("expected a number, not a boolean")
-    if isinstance(value, (int, float)):
+        raise QuantityError(f"expected a number, not a boolean; got {value!r}")
+    if isinstance(value, int):
+        if abs(value) > 1e308:
+            raise QuantityError(f"must be finite; got {value!r}")
         return float(value)
+    if isinstance(value, float):
+        return value
     if not isinstance(value, str):
         raise QuantityError(f"expected a number or a string with a unit, got {type(value).__name__}")
-    text = value.strip()
-    try:
+    text = normalise(value)
+    if NUMBER.fullmatch(text):
         return float(text)
-    except ValueError:
-        pass
-    target, si = PINT_UNITS[dimension], SI_UNITS[dimension]
+    if text.lower().lstrip("+-.") in ("inf", "infinity", "nan"):
+        raise QuantityError(f"must be finite; got {value!r}")
+    match = WITH_UNIT.fullmatch(text)
+    if not match or "+" in match["unit"] or re.search(r"\s[\d.]", match["unit"]):
+        raise QuantityError(f"{value!r} is not a number with an optional unit, such as 35 mm or 3000 rpm")
+    return _with_unit(text, dimension)
+
+
+def _with_unit(text: str, dimension: str) -> float:
     ureg = unit_registry()
     try:
         q = ureg.Quantity(text)
     except Exception as exc:  # pint raises several unrelated types for bad text
-        raise QuantityError(f"cannot read {text!r} as a quantity ({exc})") from None
+        raise QuantityError(f"cannot read {text!r} as a quantity ({' '.join(str(exc).split())})") from None
     if not hasattr(q, "units"):
         return float(q)
-    if dimension == "angular_speed" and any("hertz" in name for name in q.units._units):
-        q = q * ureg.Quantity(2.0 * math.pi, "rad")
+    radians = dict(q.to_root_units().units._units).get("radian", 0)
+    expected = RADIAN_POWER.get(dimension, 0)
+    if radians != expected:
+        if dimension == "angular_speed" and radians == 0:
+            q = q * ureg.Quantity(1.0, "turn")  # a bare frequency: revolutions per unit time
+        elif not (radians == 0 and expected == -1):
+            raise QuantityError(_mismatch(text, dimension))
     try:
-        return float(q.to(target).magnitude)
+        return float(q.to(PINT_UNITS[dimension]).magnitude)
     except Exception:
-        kind = dimension.replace("_", " ")
-        article = "an" if kind[0] in "aeiou" else "a"
-        raise QuantityError(f"{text!r} is not {article} {kind} (expected {si})") from None
+        raise QuantityError(_mismatch(text, dimension)) from None
+
+
+def _mismatch(text: str, dimension: str) -> str:
+    kind = "dimensionless number" if dimension == "dimensionless" else dimension.replace("_", " ")
+    article = "an" if kind[0] in "aeiou" else "a"
+    return f"{text!r} is not {article} {kind} (expected {SI_UNITS[dimension]})"
 
 
 def parse_span(text: str, dimension: str, *, step: bool) -> tuple[float, ...]:
     """Read "START:STOP" (step=False) or "START:STOP:STEP" (step=True), each with optional units."""
-    parts = [p for p in text.split(":")]
+    if not isinstance(text, str):
+        raise QuantityError(f"expected a string START:STOP, got {type(text).__name__}")
+    parts = text.split(":")
     want = 3 if step else 2
     form = "START:STOP:STEP" if step else "START:STOP"
     if len(parts) != want or any(not p.strip() for p in parts):
@@ -92,7 +160,10 @@ def grid(start: float, stop: float, step: float) -> list[float]:
         raise QuantityError(f"STEP must be positive; got {step}")
     if stop < start:
         raise QuantityError(f"STOP must not be below START; got {start}:{stop}")
-    count = math.floor((stop - start) / step * (1.0 + 1e-12) + 1e-9) + 1
+    span = (stop - start) / step
+    if not math.isfinite(span) or span > MAX_GRID:
+        raise QuantityError(f"the grid {start:g}:{stop:g}:{step:g} has more values than the {MAX_GRID} allowed at most")
+    count = math.floor(span * (1.0 + 1e-12) + 1e-9) + 1
     if count > MAX_GRID:
         raise QuantityError(f"the grid {start:g}:{stop:g}:{step:g} has {count} values; at most {MAX_GRID} are allowed")
     values = [float(f"{start + i * step:.15g}") for i in range(count)]  # 0.9, not 0.9000000000000001
