@@ -63,8 +63,8 @@ class BifurcationDiagram:
 
     def tables(self) -> dict[str, Table]:
         """branches.csv (branch, the parameter, theta, stable) and special_points.csv (type, the parameter, theta)."""
-        rows = ((i, float(p), float(t), bool(s)) for i, b in enumerate(self.branches)
-                for p, t, s in zip(b.param, b.theta, b.stable))
+        rows = [[i, p, t, int(s)] for i, b in enumerate(self.branches)
+                for p, t, s in zip(b.param.tolist(), b.theta.tolist(), b.stable.tolist())]
         return {
             "branches.csv": Table(["branch", self.param, "theta", "stable"], rows),
             "special_points.csv": Table(["type", self.param, "theta"],

@@ -92,6 +92,13 @@ def linear_settling_time(d: Design, omega: float, theta: float) -> float | None:
     return math.log(1.0 / SETTLING_BAND) / rate
 
 
+def oscillation_frequency(d: Design, omega: float, theta: float) -> float:
+    """The damped angular frequency [rad/s] of M2 ξ'' + c ξ' + f_θ ξ = 0 at θ (0 when it does not oscillate)."""
+    m2, kk = float(inertia_M2(theta, d)), float(stiffness(theta, omega, d))
+    disc = 4.0 * m2 * kk - d.c * d.c
+    return math.sqrt(disc) / (2.0 * m2) if disc > 0.0 else 0.0
+
+
 def default_t_end(d: Design, profile: SpeedProfile, theta0: float) -> float:
     """Long enough to settle: the profile's end plus five 2 % settling times at the final speed."""
     eq = nearest_stable(d, profile.final, theta0)

@@ -7,7 +7,7 @@ turn them into files.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 
@@ -29,7 +29,13 @@ class Source:
 
 @dataclass(frozen=True)
 class Table:
-    """One CSV file: its column names and rows of numbers, strings, flags or None (empty)."""
+    """One CSV file: its column names and rows of numbers and strings (flags as 0 or 1, a value
+    that does not apply as "")."""
 
     columns: list[str]
-    rows: Iterable[tuple]
+    rows: Iterable[Sequence]
+
+
+def blank(value):
+    """A value for a CSV cell: "" for None."""
+    return "" if value is None else value

@@ -13,10 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import Coefficients, Design, acceleration_terms
+from ..model import Design
 from ..model.parameters import FOLLOWER_THETA_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
+from .simulation_batch import integrate_runs
 from .speed_profile import SpeedProfile
 
 STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
@@ -72,6 +73,7 @@ class Trajectory:
     stops: tuple[float, float] | None = None
     run: Run | None = None
     source: Source = field(default_factory=Source)
+    integrator: str = "dop853"
 
     @property
     def displacement(self) -> np.ndarray | None:
@@ -93,6 +95,7 @@ class Trajectory:
             "omega_final": float(self.omega[-1]),
             "status": s.status,
             "message": s.message,
+            "integrator": self.integrator,
             "final_theta": s.final_theta,
             "min_theta": s.min_theta,
             "max_theta": s.max_theta,
@@ -119,11 +122,10 @@ def trajectory_table(runs: list[Trajectory]) -> Table:
 
     def rows():
         for run in runs:
-            lead = (run.theta0,) if grid else ()
-            disp = run.displacement
-            for j in range(len(run.t)):
-                tail = (float(disp[j]),) if bore else ()
-                yield lead + (float(run.t[j]), float(run.theta[j]), float(run.theta_dot[j]), float(run.omega[j])) + tail
+            cols = [run.t, run.theta, run.theta_dot, run.omega] + ([run.displacement] if bore else [])
+            if grid:
+                cols.insert(0, np.full(len(run.t), run.theta0))
+            yield from np.column_stack(cols).tolist()
 
     return Table(columns, rows())
 
@@ -165,24 +167,15 @@ def _stop_rows(stops, di):
     return Stops(*(np.array(col, dtype=float) for col in zip(*per)))
 
 
-def _integrate(designs, di, y0, profile, t_eval, rtol, atol, stop_rows, progress):
-    """One vectorised batch of eq. 10/11 for the runs (design index di, initial state y0)."""
-    from ..numerics.integrate import integrate_batch
+def _heading(designs, runs, profile) -> np.ndarray:
+    """Where each run is heading: the stable equilibrium at the final speed nearest its start."""
+    from .equilibria import nearest_stable
 
-    coef = Coefficients.of(designs)
-    terms = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
-    constant = bool(np.all(profile.omega == profile.omega[0]))
-    w_const = float(profile.omega[0])
-
-    def rhs(t, y, idx):
-        rows = coef.take(0 if len(designs) == 1 else di[idx])
-        w = w_const if constant else profile(t)
-        acc = acceleration_terms(y[:, 0], y[:, 1], w, *(getattr(rows, name) for name in terms))
-        return np.stack([y[:, 1], acc], axis=1)
-
-    limit = np.array([FOLLOWER_THETA_LIMIT if designs[i].has_followers else np.inf for i in di])
-    return integrate_batch(rhs, (0.0, float(t_eval[-1])), y0, t_eval, rtol=rtol, atol=atol, stops=stop_rows,
-                           q_limit=limit if np.isfinite(limit).any() else None, progress=progress)
+    out = []
+    for i, th in runs:
+        eq = nearest_stable(designs[i], profile.final, th)
+        out.append([th if eq is None else eq, 0.0])
+    return np.array(out, dtype=float)
 
 
 def simulate(
@@ -212,7 +205,8 @@ def simulate(
     t_eval = np.linspace(0.0, t_end, samples)
     y0 = np.array([[th, theta_dot0] for _, th in runs], dtype=float)
     stop_rows = _stop_rows(stops, di)
-    res = _integrate(designs, di, y0, profile, t_eval, rtol, atol, stop_rows, progress)
+    res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile), profile, t_eval, rtol, atol,
+                                stop_rows, progress)
     batch = Run(profile, float(t_end), t_end_source)
     omega = profile(res.t)
     cache = EquilibriumCache(profile, res.t)
@@ -236,8 +230,10 @@ def simulate(
         if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
             stop = None
         summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end, stop)
+        summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
         out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
-                              sticking_of.get(r, []), stop, batch, sources[key] if sources else Source()))
+                              sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
+                              "rodas" if stiff[r] else "dop853"))
     return out
 
 

@@ -34,6 +34,20 @@ class SpeedProfile:
     def __call__(self, t):
         return np.interp(t, self.t, self.omega)
 
+    def rate(self, t):
+        """dω/dt: the slope of the segment t lies on (0 before the first and after the last point)."""
+        t = np.asarray(t, dtype=float)
+        if len(self.t) < 2:
+            return np.zeros_like(t)
+        slopes = np.diff(self.omega) / np.diff(self.t)
+        seg = np.searchsorted(self.t, t, side="right") - 1
+        inside = (seg >= 0) & (seg < len(slopes))
+        return np.where(inside, slopes[np.clip(seg, 0, len(slopes) - 1)], 0.0)
+
+    @property
+    def constant_speed(self) -> bool:
+        return bool(np.all(self.omega == self.omega[0]))
+
     @property
     def end(self) -> float:
         """Time after which ω no longer changes."""

@@ -16,17 +16,57 @@ from ..model.parameters import PARAMETERS, theta_limit
 MAX_SAMPLES = 1_000_000
 MAX_STORED_SAMPLES = 50_000_000
 """Output samples of one simulate batch (each run keeps θ and θ' at every sample)."""
+RTOL = (1e-13, 1e-3)
+ATOL = (1e-15, 1e-3)
+"""The tolerances a run may ask for: tighter cannot be met in floating point, looser is no
+simulation (θ wanders by degrees)."""
+MAX_TIME = 1e6
+"""The longest run, ramp or profile [s]."""
+MAX_START_ANGLE = 2 * math.pi
+"""|θ(0)| without followers: one turn of the plate either way."""
+MAX_START_RATE = 1e4
+"""|θ'(0)| [rad/s]."""
+STEPS_PER_PERIOD = 40.0
+STEP_BUDGET = 2e6
+"""A run whose fastest oscillation would need more than this many steps cannot finish in
+reasonable time (each step of a batch costs about 0.1 ms)."""
 T_END_GIVEN = "given (--t-end)"
 T_END_DEFAULT = "default: the profile's end plus five 2 % settling times"
 T_END_RAMP = "default: a ramp over the whole run, four settling allowances at the final speed"
 
 
 def _positive_time(value, option: str) -> float | None:
+    """A duration: a number of seconds or a string with a time unit ("2 s", "500 ms")."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
-        raise InputError(f"{option} must be positive; got {value}")
+    if isinstance(value, str):
+        value = options.quantity(option, value, "time")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and 0 < value <= MAX_TIME):
+        raise InputError(f"{option} must be positive and at most {MAX_TIME:g} s; got {value!r}")
     return float(value)
+
+
+def _tolerances(rtol, atol) -> None:
+    for value, option, (lo, hi) in ((rtol, "--rtol", RTOL), (atol, "--atol", ATOL)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+            raise InputError(f"{option} must be from {lo:g} to {hi:g}; got {value!r}")
+
+
+def _check_length(designs, speeds, angles, t_end: float) -> None:
+    """Refuse a run whose fastest small oscillation would take more steps than can finish."""
+    from ..analyses.equilibria import nearest_stable, oscillation_frequency
+
+    fastest = max(float(speeds.omega.max()), speeds.final)
+    for d in designs:
+        for a in angles or [d.theta_bar]:
+            eq = nearest_stable(d, speeds.final, a)
+            rate = max(oscillation_frequency(d, float(speeds.omega[0]), a),
+                       0.0 if eq is None else oscillation_frequency(d, fastest, eq))
+            steps = rate * t_end / (2 * math.pi) * STEPS_PER_PERIOD
+            if steps > STEP_BUDGET:
+                raise InputError(f"the run of {t_end:g} s is about {steps:.2g} integration steps of the plate's "
+                                 f"{rate / (2 * math.pi):.3g} Hz oscillation; at most {STEP_BUDGET:.0e} can finish: "
+                                 "shorten --t-end (or the speed profile)")
 
 
 def _profile(omega, profile, ramp_time, t_end):
@@ -36,6 +76,8 @@ def _profile(omega, profile, ramp_time, t_end):
     if (omega is None) == (profile is None):
         raise InputError("give one of --omega (3000rpm, or a ramp 0rpm:6000rpm) and --omega-profile FILE.csv")
     if profile is not None:
+        if ramp_time is not None:
+            raise InputError("--ramp-time applies to a ramp --omega LO:HI, not to --omega-profile")
         return options.speed_profile(Path(profile))
     value = options.speed("--omega", omega) if isinstance(omega, str) else omega
     if isinstance(value, tuple):
@@ -45,10 +87,19 @@ def _profile(omega, profile, ramp_time, t_end):
                 raise InputError(f"--omega: speeds must be {PARAMETERS['omega'].rule()}; got {omega!r}")
         duration = ramp_time if ramp_time is not None else t_end
         return (w0, w1) if duration is None else SpeedProfile.ramp(w0, w1, duration)
+    if ramp_time is not None:
+        raise InputError(f"--ramp-time needs a ramp --omega LO:HI; {omega!r} is one speed")
     problem = PARAMETERS["omega"].problem(float(value))
     if problem is not None:
         raise InputError(f"--omega {problem}")
     return SpeedProfile.constant(float(value))
+
+
+def _undamped_note(designs, note: str) -> str:
+    """The default end's note says what it was made of: no settling time without damping."""
+    if all(d.c == 0.0 for d in designs):
+        return "default: the profile's end plus 20 periods of the small oscillation (undamped: no settling)"
+    return note
 
 
 def _check_starts(items, designs, angles) -> None:
@@ -60,6 +111,9 @@ def _check_starts(items, designs, angles) -> None:
             if d.has_followers and abs(a) >= limit:
                 raise InputError(f"{where}: --theta0 must lie within ±{math.degrees(limit):.3g} deg with followers; "
                                  f"got {math.degrees(a):g} deg")
+            if abs(a) > MAX_START_ANGLE:
+                raise InputError(f"{where}: --theta0 must lie within ±360 deg (one turn of the plate); "
+                                 f"got {math.degrees(a):g} deg")
             if stop is not None and not stop[0] <= a <= stop[1]:
                 raise InputError(f"{where}: the initial angle {math.degrees(a):g} deg lies outside the stops")
 
@@ -69,12 +123,11 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
     """Resolve the defaults of `swash simulate` and run the batch (see :func:`swash.api.simulate`)."""
     t_end = _positive_time(t_end, "--t-end")
     ramp_time = _positive_time(ramp_time, "--ramp-time")
-    if not (isinstance(rtol, (int, float)) and 0 < rtol < 1) or not (isinstance(atol, (int, float)) and atol > 0):
-        raise InputError(f"--rtol must lie in (0, 1) and --atol be positive; got {rtol}, {atol}")
+    _tolerances(rtol, atol)
     if isinstance(samples, bool) or not isinstance(samples, int) or not 2 <= samples <= MAX_SAMPLES:
         raise InputError(f"--samples must be from 2 to {MAX_SAMPLES}; got {samples}")
-    if not math.isfinite(theta_dot0):
-        raise InputError(f"--theta-dot0 must be finite; got {theta_dot0}")
+    if isinstance(theta_dot0, bool) or not isinstance(theta_dot0, (int, float)) or not abs(theta_dot0) <= MAX_START_RATE:
+        raise InputError(f"--theta-dot0 must be finite and at most {MAX_START_RATE:g} rad/s in magnitude; got {theta_dot0!r}")
     speeds = _profile(omega, profile, ramp_time, t_end)
     angles = options.initial_angles("--theta0", theta0) if isinstance(theta0, str) else theta0
     _check_starts(items, designs, angles)
@@ -84,6 +137,10 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
         t_end, note = speeds.end, T_END_RAMP
     if t_end is None:
         t_end = max(default_t_end(d, speeds, a) for d in designs for a in (angles or [d.theta_bar]))
+        note = _undamped_note(designs, note)
+    if not t_end <= MAX_TIME:
+        raise InputError(f"the run would last {t_end:.3g} s, more than the {MAX_TIME:g} s allowed: give --t-end")
+    _check_length(designs, speeds, angles, t_end)
     count = len(designs) * (len(angles) if angles else 1)
     if count * samples > MAX_STORED_SAMPLES:
         raise InputError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "

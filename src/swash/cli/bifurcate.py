@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, wrote
 
 NAME = "bifurcate"
 FILES = ["branches.csv", "special_points.csv", "bifurcation.png"]
@@ -32,6 +32,7 @@ def command(
         Optional[str], typer.Option("--omega", help="fixed shaft speed of a non-ω sweep, e.g. 3000rpm", show_default=False)
     ] = None,
     out_dir: OutOpt = None,
+    no_plot: NoPlotOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Bifurcation diagram of the equilibria in one parameter, by continuation (eqs. 10-11)."""
@@ -40,19 +41,19 @@ def command(
     loaded = load_specs(ctx, specs)
     files = targets(out_dir, json_out, loaded, FILES)
     diagrams = [api.bifurcate(spec, param, span, theta, omega) for spec in loaded]
-    save(files, diagrams, contents)
+    save(files, diagrams, contents, not no_plot)
     if json_out:
         print_json([d.as_dict() for d in diagrams])
         return
     for i, diagram in enumerate(diagrams):
         show(diagram)
-        wrote(files, i)
+        wrote(files, i, not no_plot)
 
 
 def contents(diagram):
     from ..plots.bifurcation import plot_bifurcation
 
-    return diagram.tables(), {"bifurcation.png": plot_bifurcation(diagram, diagram.source.title)}
+    return diagram.tables(), {"bifurcation.png": lambda: plot_bifurcation(diagram, diagram.source.title)}
 
 
 def show(diagram) -> None:

@@ -32,6 +32,7 @@ OutOpt = Annotated[Optional[Path], typer.Option(
     "--out", help="folder for the CSV and PNG outputs, created if missing (default swash-out; with --json, "
     "files are written only when --out is given)", show_default=False)]
 DEFAULT_OUT = Path("swash-out")
+NoPlotOpt = Annotated[bool, typer.Option("--no-plot", help="write the CSV tables but draw no PNG")]
 
 
 def out_folder(out_dir: Path | None, json_out: bool) -> Path | None:
@@ -120,9 +121,9 @@ def targets(out_dir: Path | None, json_out: bool, specs, names: list[str]) -> li
     return None if folder is None else output_files(folder, [s.source for s in specs], names)
 
 
-def save(files: list[dict[str, Path]] | None, results: list, contents) -> None:
-    """Write each result's files, ``contents(result)`` giving its (tables, figures): all whole, or none
-    at all. Nothing is drawn when ``files`` is None."""
+def save(files: list[dict[str, Path]] | None, results: list, contents, plot: bool = True) -> None:
+    """Write each result's files, ``contents(result)`` giving its (tables, figure makers): all whole,
+    or none at all. Nothing is drawn when ``files`` is None or ``plot`` is False."""
     if files is None:
         return
     from ..io.writers import csv_writer, png_writer, write_outputs
@@ -130,14 +131,15 @@ def save(files: list[dict[str, Path]] | None, results: list, contents) -> None:
     outputs = {}
     for result, target in zip(results, files):
         tables, figures = contents(result)
+        figures = {name: make() for name, make in figures.items()} if plot else {}
         outputs |= {target[name]: csv_writer(table) for name, table in tables.items()}
         outputs |= {target[name]: png_writer(fig) for name, fig in figures.items()}
     write_outputs(outputs)
 
 
-def wrote(files: list[dict[str, Path]] | None, index: int) -> None:
+def wrote(files: list[dict[str, Path]] | None, index: int, plot: bool = True) -> None:
     if files is not None:
-        say("wrote " + ", ".join(str(p) for p in files[index].values()))
+        say("wrote " + ", ".join(str(p) for p in files[index].values() if plot or p.suffix != ".png"))
 
 
 def print_json(documents: list[dict]) -> None:

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, targets, warn, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, targets, warn, wrote
 
 NAME = "map"
 FILES = ["grid.csv", "folds.csv", "cusps.csv", "dal_one.csv", "map.png"]
@@ -35,6 +35,7 @@ def command(
                                     "else 0deg:30deg)", show_default=False)
     ] = None,
     out_dir: OutOpt = None,
+    no_plot: NoPlotOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Stability map over two parameters: envelope verdicts, fold curves, cusps and Λδ = 1."""
@@ -43,13 +44,13 @@ def command(
     loaded = load_specs(ctx, specs)
     files = targets(out_dir, json_out, loaded, FILES)
     maps = [api.stability_map(spec, x, y, grid, fold_speed, omega, theta) for spec in loaded]
-    save(files, maps, contents)
+    save(files, maps, contents, not no_plot)
     if json_out:
         print_json([m.as_dict() for m in maps])
         return
     for i, m in enumerate(maps):
         show(m)
-        wrote(files, i)
+        wrote(files, i, not no_plot)
     if any(not m.folds.curves for m in maps):
         warn("note: no fold curve crosses the window of some maps")
 
@@ -57,7 +58,7 @@ def command(
 def contents(smap):
     from ..plots.map import plot_map
 
-    return smap.tables(), {"map.png": plot_map(smap, smap.source.title)}
+    return smap.tables(), {"map.png": lambda: plot_map(smap, smap.source.title)}
 
 
 def show(smap) -> None:

@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from .common import (
-    EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, out, print_json, save, say, targets, warn,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, out, print_json, save, say, targets, warn,
     wrote,
 )
 
@@ -40,13 +40,13 @@ def command(
     omega: Annotated[
         Optional[str], typer.Option("--omega", help="shaft speed 3000rpm, or a linear ramp 0rpm:6000rpm", show_default=False)
     ] = None,
-    ramp_time: Annotated[Optional[float], typer.Option("--ramp-time", help="ramp duration [s] (default: the whole run)",
-                                                       show_default=False)] = None,
+    ramp_time: Annotated[Optional[str], typer.Option("--ramp-time", help="ramp duration, e.g. 2 or 2s (default: the "
+                                                     "whole run)", show_default=False)] = None,
     omega_profile: Annotated[
         Optional[Path], typer.Option("--omega-profile", help="CSV with columns t [s] and rpm", show_default=False)
     ] = None,
-    t_end: Annotated[Optional[float], typer.Option("--t-end", help="end time [s] (default: long enough to settle)",
-                                                   show_default=False)] = None,
+    t_end: Annotated[Optional[str], typer.Option("--t-end", help="end time, e.g. 5 or 500ms (default: long enough to "
+                                                 "settle)", show_default=False)] = None,
     theta0: Annotated[
         Optional[str], typer.Option("--theta0", help="initial angle, or a grid -10deg:40deg:1deg (default θ̄)",
                                     show_default=False)
@@ -56,6 +56,7 @@ def command(
     atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
     samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,
     out_dir: OutOpt = None,
+    no_plot: NoPlotOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Time simulation of the swash angle under a speed profile (eq. 10, eq. 11 without followers)."""
@@ -71,14 +72,14 @@ def command(
         rtol=rtol, atol=atol, samples=samples, progress=progress))
     per_spec = len(runs) // len(loaded)
     groups = [runs[i * per_spec:(i + 1) * per_spec] for i in range(len(loaded))]
-    save(files, groups, contents)
+    save(files, groups, contents, not no_plot)
     rows = [run.as_dict() for run in runs]
     if json_out:
         print_json(rows)
     else:
         show(rows, runs[0].run)
         for i in range(len(groups)):
-            wrote(files, i)
+            wrote(files, i, not no_plot)
     bad = [r for r in rows if r["status"] != "finished"]
     for r in bad[:3]:
         warn(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}")
@@ -92,7 +93,7 @@ def contents(runs):
     from ..analyses.simulation import trajectory_table
     from ..plots.simulation import plot_trajectories
 
-    return {"trajectory.csv": trajectory_table(runs)}, {"trajectory.png": plot_trajectories(runs, runs[0].source.title)}
+    return {"trajectory.csv": trajectory_table(runs)}, {"trajectory.png": lambda: plot_trajectories(runs, runs[0].source.title)}
 
 
 def _branch(r: dict) -> str:

@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..model.parameters import RPM, VARIABLE
-from .common import JsonOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, print_json, save, targets, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, print_json, save, targets, wrote
 
 NAME = "tolerance"
 FILES = ["tolerance.csv", "tolerance.png"]
@@ -52,6 +52,7 @@ def command(
                                     show_default=False)
     ] = None,
     out_dir: OutOpt = None,
+    no_plot: NoPlotOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Monte Carlo over manufacturing tolerances: Λδ spread, failure fraction and what drives it."""
@@ -61,19 +62,19 @@ def command(
     files = targets(out_dir, json_out, loaded, FILES)
     with progress_bar(samples * len(loaded), f"{samples * len(loaded):,} samples") as progress:
         results = api.tolerance(loaded, vary, samples, seed, omega, theta, distribution, workers, scheduler, progress)
-    save(files, results, contents)
+    save(files, results, contents, not no_plot)
     if json_out:
         print_json([r.as_dict() for r in results])
         return
     for i, r in enumerate(results):
         show_tolerance(r.as_dict(), r.source.title)
-        wrote(files, i)
+        wrote(files, i, not no_plot)
 
 
 def contents(result):
     from ..plots.tolerance import plot_histogram
 
-    return result.tables(), {"tolerance.png": plot_histogram(result, result.source.title)}
+    return result.tables(), {"tolerance.png": lambda: plot_histogram(result, result.source.title)}
 
 
 def show_tolerance(doc: dict, title: str) -> None:

@@ -6,6 +6,7 @@ A quantity ("3000rpm"), a span ("0rpm:1500rpm"), a grid ("-10deg:40deg:1deg"), a
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -127,30 +128,42 @@ def variations(texts: list[str], design: Design, distribution: str = "normal") -
     return tuple(sorted(found, key=lambda v: VARIABLE.index(v.field)))
 
 
+MAX_PROFILE_ROWS = 100_000
+MAX_PROFILE_TIME = 1e6
+"""The longest speed profile [s]."""
+
+
 def speed_profile(path: Path, option: str = "--omega-profile"):
-    """A CSV with columns t [s] and rpm, t increasing: ω(t) interpolated linearly."""
+    """A CSV with columns t [s] and rpm, t increasing: ω(t) interpolated linearly.
+
+    Cells are plain numbers (the rules of the one quantity parser: no commas, no NaN);
+    a byte-order mark (as Excel writes) is ignored.
+    """
     import csv
 
     from ..analyses.speed_profile import SpeedProfile
 
     where = f"{option} {path}"
     try:
-        with Path(path).open(newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
+        with Path(path).open(newline="", encoding="utf-8-sig") as fh:
+            rows = list(itertools.islice(csv.DictReader(fh), MAX_PROFILE_ROWS + 1))
     except FileNotFoundError:
         raise InputError(f"{where}: no such file") from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError(f"{where}: cannot read ({exc})") from None
+        raise InputError(f"{where}: cannot read ({' '.join(str(exc).split())})") from None
     if not rows or not {"t", "rpm"} <= set(rows[0]):
         raise InputError(f"{where}: needs a header with columns `t` and `rpm` and at least one row")
+    if len(rows) > MAX_PROFILE_ROWS:
+        raise InputError(f"{where}: more than {MAX_PROFILE_ROWS} rows")
     t, rpm = [], []
     for line, row in enumerate(rows, start=2):
         try:
-            tv, wv = float(row["t"]), float(row["rpm"])
-        except (TypeError, ValueError):
+            tv, wv = to_si(row["t"], "time"), to_si(row["rpm"], "dimensionless")
+        except (QuantityError, TypeError):
             raise InputError(f"{where}: line {line}: `t` and `rpm` must be numbers; got {row['t']!r}, {row['rpm']!r}") from None
-        if not (math.isfinite(tv) and math.isfinite(wv)) or wv < 0:
-            raise InputError(f"{where}: line {line}: t must be finite and rpm finite and >= 0")
+        if not 0 <= tv <= MAX_PROFILE_TIME or PARAMETERS["omega"].problem(wv * RPM) is not None:
+            raise InputError(f"{where}: line {line}: t must be from 0 to {MAX_PROFILE_TIME:g} s and rpm >= 0 "
+                             f"and at most {PARAMETERS['omega'].hi / RPM:.3g}")
         if t and not tv > t[-1]:
             raise InputError(f"{where}: line {line}: t must increase; got {tv} after {t[-1]}")
         t.append(tv)

@@ -15,17 +15,6 @@ from pathlib import Path
 from typing import Any
 
 
-def cell(value: Any) -> str:
-    """A CSV cell: floats round-trip exactly (repr), None is empty, flags are 0 or 1."""
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return str(int(value))
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
 def to_json(data: Any) -> str:
     """JSON text; a NaN or infinity is a bug, never an output."""
     return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False)
@@ -38,14 +27,17 @@ def _umask() -> int:
 
 
 def csv_writer(table) -> Callable[[Path], None]:
-    """A :class:`swash.analyses.tables.Table` as CSV with a one-line header."""
+    """A :class:`swash.analyses.results.Table` as CSV with a one-line header.
+
+    Cells are numbers and strings (floats are written as repr, which round-trips exactly).
+    """
     import csv
 
     def write(tmp: Path) -> None:
         with tmp.open("w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(table.columns)
-            w.writerows([cell(v) for v in row] for row in table.rows)
+            w.writerows(table.rows)
 
     return write
 

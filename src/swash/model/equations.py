@@ -89,6 +89,29 @@ def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
     return -(gyro + f + c * theta_dot) / (A + 3.0 * P0 * sec4)
 
 
+def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
+    """∂θ''/∂θ, ∂θ''/∂θ' and ∂θ''/∂ω of :func:`acceleration_terms` (eq. 10), elementwise.
+
+    With S = sec⁴θ, t = tan θ: M2 = A + 3 P0 S, gyro = 6 P0 S t θ'², f = ω² G + k (θ − θ̄) − M
+    and θ'' = −(gyro + f + c θ')/M2, so ∂θ''/∂θ = −[∂gyro/∂θ + ω² G' + k + θ'' ∂M2/∂θ]/M2 with
+    ∂(S t)/∂θ = S (4 t² + sec²θ) and ∂M2/∂θ = 12 P0 S t.
+    """
+    G, G1 = centrifugal_G(theta, A, Bd, P0), centrifugal_G(theta, A, Bd, P0, order=1)
+    if np.isscalar(P0) and P0 == 0.0:
+        shape = np.broadcast(theta, theta_dot, omega, A).shape
+        return (np.broadcast_to(-(omega**2 * G1 + k) / A, shape), np.broadcast_to(-c / A, shape),
+                np.broadcast_to(-2.0 * omega * G / A, shape))
+    t = np.tan(theta)
+    sec2 = 1.0 + t * t
+    S = sec2 * sec2
+    M2 = A + 3.0 * P0 * S
+    acc = acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M)
+    d_gyro = 6.0 * P0 * theta_dot**2 * S * (4.0 * t * t + sec2)
+    d_theta = -(d_gyro + omega**2 * G1 + k + acc * 12.0 * P0 * S * t) / M2
+    d_theta_dot = -(12.0 * P0 * S * t * theta_dot + c) / M2
+    return d_theta, d_theta_dot, -2.0 * omega * G / M2
+
+
 def static_moment(theta, omega, d: Design):
     """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10)."""
     A, Bd, P0 = _terms(d)

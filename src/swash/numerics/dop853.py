@@ -9,10 +9,32 @@ continuous extension over an accepted step) and ``interpolate``.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 ERROR_EXPONENT = -1.0 / 8.0
 """The DOP853 error estimator is of order 7."""
+
+
+@functools.lru_cache(maxsize=1)
+def scipy_tableau():
+    """scipy's DOP853 coefficients module, read from its file: importing scipy.integrate
+    (which a plain import of the module does) costs about 0.4 s."""
+    import importlib.util
+    import os
+
+    spec = importlib.util.find_spec("scipy")
+    for root in spec.submodule_search_locations if spec else ():
+        path = os.path.join(root, "integrate", "_ivp", "dop853_coefficients.py")
+        if os.path.isfile(path):
+            file_spec = importlib.util.spec_from_file_location("_swash_dop853_coefficients", path)
+            module = importlib.util.module_from_spec(file_spec)
+            file_spec.loader.exec_module(module)
+            return module
+    from scipy.integrate._ivp import dop853_coefficients
+
+    return dop853_coefficients
 
 
 def _sparse(rows) -> list[list[tuple[int, float]]]:
@@ -44,15 +66,33 @@ def interpolate(F: np.ndarray, y_old: np.ndarray, x: np.ndarray) -> np.ndarray:
     return y + y_old
 
 
+def select_initial_step(call, idx, t0, y0, f0, t_end, rtol, atol, max_step, error_exponent):
+    """scipy's select_initial_step, row by row, for an error estimator of order −1/error_exponent − 1."""
+    interval = t_end - t0
+    scale = atol + np.abs(y0) * rtol
+    d0, d1 = rms(y0 / scale), rms(f0 / scale)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / d1)
+        h0 = np.minimum(h0, interval)
+        f1 = call(t0 + h0, y0 + h0[:, None] * f0, idx)
+        d2 = rms((f1 - f0) / scale) / h0
+        h1 = np.where(
+            (d1 <= 1e-15) & (d2 <= 1e-15),
+            np.maximum(1e-6, h0 * 1e-3),
+            (0.01 / np.maximum(d1, d2)) ** (-error_exponent),
+        )
+    return np.minimum(np.minimum(100 * h0, h1), min(interval, max_step))
+
+
 class Dop853:
     """The DOP853 tableau (scipy's coefficients) and its vectorised step."""
 
     error_exponent = ERROR_EXPONENT
+    max_factor = 10.0
     interpolate = staticmethod(interpolate)
 
     def __init__(self):
-        from scipy.integrate._ivp import dop853_coefficients as coef
-
+        coef = scipy_tableau()
         n = coef.N_STAGES
         self.n_stages = n
         self.c = coef.C[:n]
@@ -65,21 +105,7 @@ class Dop853:
         self.n_dense = coef.INTERPOLATOR_POWER
 
     def initial_step(self, call, idx, t0, y0, f0, t_end, rtol, atol, max_step):
-        """scipy's select_initial_step, row by row."""
-        interval = t_end - t0
-        scale = atol + np.abs(y0) * rtol
-        d0, d1 = rms(y0 / scale), rms(f0 / scale)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / d1)
-            h0 = np.minimum(h0, interval)
-            f1 = call(t0 + h0, y0 + h0[:, None] * f0, idx)
-            d2 = rms((f1 - f0) / scale) / h0
-            h1 = np.where(
-                (d1 <= 1e-15) & (d2 <= 1e-15),
-                np.maximum(1e-6, h0 * 1e-3),
-                (0.01 / np.maximum(d1, d2)) ** (-ERROR_EXPONENT),
-            )
-        return np.minimum(np.minimum(100 * h0, h1), min(interval, max_step))
+        return select_initial_step(call, idx, t0, y0, f0, t_end, rtol, atol, max_step, ERROR_EXPONENT)
 
     def attempt(self, call, idx, t, y, f, h, rtol, atol):
         """One trial step of rows idx: (y_new, f(t + h, y_new), error norm, stages for ``dense``)."""

@@ -3,7 +3,7 @@
 All trajectories are advanced together with numpy, but each one keeps its own
 time, step size, accept/reject decision and RMS error norm, exactly as
 scipy's ``solve_ivp`` treats a single system. The stepper is DOP853
-(:mod:`.dop853`). Mechanical stops on component 0 (component 1 being its time
+(:mod:`.dop853`), or for stiff problems the L-stable RODAS (:mod:`.rosenbrock`). Mechanical stops on component 0 (component 1 being its time
 derivative) are resolved on the dense output (:mod:`.events`): impacts with
 restitution, sticking while the acceleration presses the plate into the stop,
 and release once it reverses.
@@ -21,7 +21,6 @@ from .events import STATUS_LIMIT, Impact, StopEvents, Stops
 
 SAFETY = 0.9  # step size control, as scipy's RungeKutta solvers
 MIN_FACTOR = 0.2
-MAX_FACTOR = 10.0
 MIN_RTOL = 100 * np.finfo(float).eps  # scipy raises smaller rtol to this
 SAMPLE_CHUNK = 4096  # samples interpolated at once (keeps the work in cache)
 PROGRESS_STEP = 0.01  # report progress in steps of 1 % of the work
@@ -51,6 +50,7 @@ class BatchResult:
     nfev: int  # calls of fun, each vectorised over the active trajectories
     nsteps: np.ndarray  # (m,) accepted steps
     nrejected: np.ndarray  # (m,) rejected steps
+    y_final: np.ndarray  # (m, d) the state at t_final (an event's exact state, not a grid sample)
 
     @property
     def success(self) -> bool:
@@ -70,17 +70,34 @@ def integrate_batch(
     q_limit: float | np.ndarray | None = None,
     max_step: float = np.inf,
     progress: Callable[[float], object] | None = None,
+    method: str = "dop853",
+    jac: Callable[..., np.ndarray] | None = None,
+    dfdt: Callable[..., np.ndarray] | None = None,
 ) -> BatchResult:
-    """Integrate m independent trajectories y' = fun(t, y) with DOP853.
+    """Integrate m independent trajectories y' = fun(t, y) with DOP853 (or RODAS for stiff ones).
 
     ``fun(t, y, idx=idx)`` gets the times (j,), states (j, d) and trajectory
     indices (j,) of the active rows and returns their derivatives (j, d).
     ``y0`` is (m, d); ``t_eval`` a sorted grid inside ``t_span``; ``atol`` a
     scalar or (d,).  ``stops`` (requires d == 2) adds impacts and sticking on
     component 0; a trajectory whose |y[0]| reaches ``q_limit`` ends with
-    status 1.  ``progress(fraction)`` is called now and then.
+    status 1.  ``progress(fraction)`` is called now and then. ``method="rodas"`` takes
+    the L-stable Rosenbrock stepper of :mod:`.rosenbrock` instead, which needs the
+    Jacobians ``jac(t, y, idx=idx)`` (j, d, d) and, for a non-autonomous problem,
+    ``dfdt(t, y, idx=idx)`` (j, d).
     """
-    batch = _Batch(fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step)
+    if method == "dop853":
+        stepper = Dop853()
+    elif method == "rodas":
+        from .rosenbrock import Rodas
+
+        if jac is None:
+            raise ValueError("method 'rodas' needs the Jacobian jac")
+        stepper = Rodas(lambda t, y, idx: jac(t, y, idx=idx),
+                        None if dfdt is None else (lambda t, y, idx: dfdt(t, y, idx=idx)))
+    else:
+        raise ValueError(f"unknown method {method!r}; 'dop853' or 'rodas'")
+    batch = _Batch(fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper)
     batch.run(progress)
     return batch.result()
 
@@ -97,7 +114,7 @@ def _check_grid(t0: float, t_end: float, y0: np.ndarray, t_eval: np.ndarray) -> 
 class _Batch:
     """The state of all trajectories and the step loop; stops are a collaborator (``events``)."""
 
-    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step):
+    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, method):
         self.t0, self.t_end = float(t_span[0]), float(t_span[1])
         y0 = np.array(y0, dtype=float)
         self.t_eval = np.asarray(t_eval, dtype=float)
@@ -108,7 +125,7 @@ class _Batch:
         self.rtol = max(float(rtol), MIN_RTOL)
         self.atol = np.broadcast_to(np.asarray(atol, dtype=float), (d,))
         self.max_step = float(max_step)
-        self.method = Dop853()
+        self.method = method
         self.events = StopEvents(self, stops, q_limit, y0)
 
         every = np.arange(m)
@@ -182,7 +199,7 @@ class _Batch:
         accept = err < 1.0
         with np.errstate(divide="ignore", invalid="ignore"):
             factor = SAFETY * err**self.method.error_exponent
-        grow = np.minimum(MAX_FACTOR, factor)
+        grow = np.minimum(self.method.max_factor, factor)
         grow = np.where(retry, np.minimum(1.0, grow), grow)
         shrink = np.fmax(MIN_FACTOR, factor)  # a non-finite trial shrinks by 5
         self.h_abs[idx] = np.abs(h) * np.where(accept, grow, shrink)
@@ -276,4 +293,5 @@ class _Batch:
             nfev=self.nfev,
             nsteps=self.nsteps,
             nrejected=self.nrejected,
+            y_final=self.y.copy(),
         )

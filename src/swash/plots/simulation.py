@@ -9,22 +9,42 @@ import numpy as np
 from ..model.parameters import RPM
 from .common import figure, plain
 
+MAX_LINES = 40
+"""Past this many runs, MAX_LINES of them are drawn (evenly chosen) over the band of all of them."""
 
-def plot_trajectories(runs, title: str):
-    """θ (deg) against t with θ̄ and the predicted final equilibrium, ω(t) in rpm, and the phase portrait."""
-    fig = figure(figsize=(11.0, 7.0), layout="constrained")
-    grid = fig.add_gridspec(2, 2, height_ratios=(2.2, 1.0))
-    ax_t = fig.add_subplot(grid[0, 0])
-    ax_p = fig.add_subplot(grid[:, 1])
-    ax_w = fig.add_subplot(grid[1, 0], sharex=ax_t)
+
+def drawn_runs(runs: list) -> list:
+    """The runs drawn as lines: all of them, or MAX_LINES evenly spread over the batch."""
+    if len(runs) <= MAX_LINES:
+        return runs
+    idx = np.unique(np.linspace(0, len(runs) - 1, MAX_LINES).round().astype(int))
+    return [runs[i] for i in idx]
+
+
+def _band(ax, runs) -> None:
+    """The range of θ over every run at each sample time (runs that ended early stop counting)."""
+    t = max((r.t for r in runs), key=len)
+    thetas = np.full((len(runs), len(t)), np.nan)
+    for i, r in enumerate(runs):
+        thetas[i, :len(r.theta)] = np.degrees(r.theta)
+    ax.fill_between(t, np.nanmin(thetas, axis=0), np.nanmax(thetas, axis=0), color="0.8", zorder=0,
+                    label=f"all {len(runs)} runs (lines: {len(drawn_runs(runs))} of them)")
+
+
+def _lines(fig, ax_t, ax_p, runs) -> None:
+    shown = drawn_runs(runs)
     many = len(runs) > 1
     cmap = None
     if many:
         from matplotlib import colormaps
 
         cmap = colormaps["viridis"]
-    for i, run in enumerate(runs):
-        color = cmap(i / max(1, len(runs) - 1)) if many else "tab:blue"
+        if len(shown) < len(runs):
+            _band(ax_t, runs)
+    starts = [math.degrees(r.theta0) for r in runs]
+    lo, hi = min(starts), max(starts)
+    for run in shown:
+        color = cmap((math.degrees(run.theta0) - lo) / ((hi - lo) or 1.0)) if many else "tab:blue"
         width = 0.8 if many else 1.6
         ax_t.plot(run.t, np.degrees(run.theta), color=color, linewidth=width)
         ax_p.plot(np.degrees(run.theta), np.degrees(run.theta_dot), color=color, linewidth=width)
@@ -33,9 +53,12 @@ def plot_trajectories(runs, title: str):
         from matplotlib.cm import ScalarMappable
         from matplotlib.colors import Normalize
 
-        starts = [math.degrees(r.theta0) for r in runs]
-        bar = fig.colorbar(ScalarMappable(Normalize(min(starts), max(starts)), cmap), ax=ax_p, shrink=0.6)
+        bar = fig.colorbar(ScalarMappable(Normalize(lo, hi), cmap), ax=ax_p, shrink=0.6)
         bar.set_label("θ(0) [deg]")
+
+
+def _marks(ax_t, ax_p, runs) -> None:
+    """θ̄, the stops, the predicted equilibria and where the tracked branch was lost."""
     first = runs[0]
     ax_t.axhline(math.degrees(first.design.theta_bar), color="0.4", linestyle=":", label="θ̄ (spring neutral angle)")
     if first.stops is not None:
@@ -54,10 +77,25 @@ def plot_trajectories(runs, title: str):
             ax_t.axvline(s.branch_lost_time, color="tab:red", linestyle="-.", linewidth=1.0,
                          label=f"equilibrium branch lost at {s.branch_lost_speed / RPM:.6g} rpm")
             break
+
+
+def plot_trajectories(runs, title: str):
+    """θ (deg) against t with θ̄ and the predicted final equilibrium, ω(t) in rpm, and the phase portrait.
+
+    A batch of more than MAX_LINES runs draws MAX_LINES of them over the band all of them fill.
+    """
+    fig = figure(figsize=(11.0, 7.0), layout="constrained")
+    grid = fig.add_gridspec(2, 2, height_ratios=(2.2, 1.0))
+    ax_t = fig.add_subplot(grid[0, 0])
+    ax_p = fig.add_subplot(grid[:, 1])
+    ax_w = fig.add_subplot(grid[1, 0], sharex=ax_t)
+    _lines(fig, ax_t, ax_p, runs)
+    _marks(ax_t, ax_p, runs)
     ax_t.set_ylabel("θ [deg]")
     ax_t.grid(True, alpha=0.3)
     ax_t.legend(fontsize=8, loc="best")
     ax_t.set_title(f"{plain(title)}: swash angle", fontsize=10)
+    first = runs[0]
     ax_w.plot(first.t, first.omega / RPM, color="tab:orange")
     ax_w.set_xlabel("t [s]")
     ax_w.set_ylabel("ω [rpm]")

@@ -65,8 +65,8 @@ class StabilityMap:
         px, py, g = self.x.param, self.y.param, self.grid
         return {
             "grid.csv": Table([px, py, "passed", "reason"], (
-                (float(xv), float(yv), bool(g.passed[j, i]), g.reason[j, i] or "")
-                for j, yv in enumerate(g.y) for i, xv in enumerate(g.x))),
+                (xv, yv, int(g.passed[j, i]), g.reason[j, i] or "")
+                for j, yv in enumerate(g.y.tolist()) for i, xv in enumerate(g.x.tolist()))),
             "folds.csv": Table(["curve", px, py, "theta"], (
                 (i, float(a), float(b), float(t))
                 for i, c in enumerate(self.folds.curves) for a, b, t in zip(c.x, c.y, c.theta))),

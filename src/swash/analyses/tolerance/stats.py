@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..envelope import Envelope
-from ..results import Source, Table
+from ..results import Source, Table, blank
 
 FINE_BINS = 16_384
 """Histogram bins for the percentiles (plus an under- and an overflow bin)."""
@@ -127,7 +127,8 @@ class ToleranceResult:
 
     def tables(self) -> dict[str, Table]:
         """tolerance.csv: one row per varied field in ranking order (columns: CSV_COLUMNS)."""
-        return {"tolerance.csv": Table(CSV_COLUMNS, [tuple(s.as_dict()[c] for c in CSV_COLUMNS) for s in self.sensitivity])}
+        return {"tolerance.csv": Table(CSV_COLUMNS, [tuple(blank(s.as_dict()[c]) for c in CSV_COLUMNS)
+                                                     for s in self.sensitivity])}
 
 
 def percentile(q: float, counts: np.ndarray, edges: tuple[float, float], lo: float, hi: float) -> float:
