@@ -113,3 +113,18 @@ def test_bundled_config_is_valid(path):
     spec = load_spec(match)
     assert spec.name, "every bundled config has a name"
     spec.to_design()
+
+
+@pytest.mark.parametrize("path", sorted(p.name for p in CONFIGS.rglob("*") if p.suffix in (".toml", ".yaml", ".yml")))
+def test_bundled_config_validates_against_the_published_schema(path):
+    import tomllib
+
+    import jsonschema
+    import yaml
+
+    from swash.io.spec import json_schema
+
+    (match,) = [p for p in CONFIGS.rglob(path)]
+    text = match.read_text(encoding="utf-8")
+    data = tomllib.loads(text) if match.suffix == ".toml" else yaml.safe_load(text)
+    jsonschema.validate(data, json_schema())

@@ -47,6 +47,8 @@ class BifurcationDiagram:
     branches: tuple[Branch, ...]
     special_points: tuple[SpecialPoint, ...]
     source: Source = field(default_factory=Source)
+    degenerate: tuple[float, ...] = ()
+    """Parameter values at which every θ is an equilibrium (f ≡ 0), drawn as one line."""
 
     def as_dict(self) -> dict:
         return self.source.as_dict() | {
@@ -59,6 +61,7 @@ class BifurcationDiagram:
                 for b in self.branches
             ],
             "special_points": [{"type": s.type, "param": s.param, "theta": s.theta} for s in self.special_points],
+            "degenerate": list(self.degenerate),
         }
 
     def tables(self) -> dict[str, Table]:
@@ -72,23 +75,42 @@ class BifurcationDiagram:
         }
 
 
+GAP = 1e-6
+"""A degenerate parameter value is cut out of the window by this fraction of its width each side."""
+
+
+def _windows(p_range, degenerate) -> list[tuple[float, float]]:
+    """The parameter range without a small gap around each degenerate value."""
+    lo, hi = p_range
+    gap = GAP * (hi - lo)
+    pieces, start = [], lo
+    for p in degenerate:
+        if p - gap > start:
+            pieces.append((start, p - gap))
+        start = max(start, p + gap)
+    if hi > start:
+        pieces.append((start, hi))
+    return pieces
+
+
 def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_range: tuple[float, float],
                      omega: float | None) -> BifurcationDiagram:
     """All equilibrium branches of eq. 10/11 in the window, by pseudo-arclength continuation.
 
     ``omega`` is the fixed shaft speed of a non-ω sweep (rad/s). Stability comes from the
-    linearisation M2 ξ'' + c ξ' + f_θ ξ = 0: stable where f_θ > 0.
+    linearisation M2 ξ'' + c ξ' + f_θ ξ = 0: stable where f_θ > 0. Where every θ is an
+    equilibrium (ω = 0 without spring and moment) the line is reported once (``degenerate``)
+    and traced around, instead of as a scan's worth of branch points.
     """
     problem = EquilibriumProblem.for_design(d, 0.0 if omega is None else omega, param)
-    result = trace_all(problem, Window(theta_range[0], theta_range[1], p_range[0], p_range[1]))
-    branches = []
-    for b in result.branches:
-        slope = np.asarray(problem.f_x(b.x, b.p), dtype=float)
-        branches.append(Branch(param=np.asarray(b.p, float), theta=np.asarray(b.x, float), stable=slope > 0.0))
-    specials = sorted(
-        (SpecialPoint(s.type, float(s.p), float(s.x)) for s in result.special_points),
-        key=lambda s: (s.param, s.theta),
-    )
+    degenerate = tuple(p for p in problem.degenerate_parameters() if p_range[0] <= p <= p_range[1])
+    branches, specials = [], []
+    for lo, hi in _windows(p_range, degenerate):
+        result = trace_all(problem, Window(theta_range[0], theta_range[1], lo, hi))
+        for b in result.branches:
+            slope = np.asarray(problem.f_x(b.x, b.p), dtype=float)
+            branches.append(Branch(param=np.asarray(b.p, float), theta=np.asarray(b.x, float), stable=slope > 0.0))
+        specials += [SpecialPoint(s.type, float(s.p), float(s.x)) for s in result.special_points]
     return BifurcationDiagram(
         param=param,
         design=d,
@@ -96,5 +118,6 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         param_range=(float(p_range[0]), float(p_range[1])),
         theta_range=(float(theta_range[0]), float(theta_range[1])),
         branches=tuple(branches),
-        special_points=tuple(specials),
+        special_points=tuple(sorted(specials, key=lambda s: (s.param, s.theta))),
+        degenerate=degenerate,
     )

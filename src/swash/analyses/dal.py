@@ -15,11 +15,13 @@ class DalRow:
     design: Design
     form: DimensionlessForm
     source: Source = field(default_factory=Source)
+    lam: float | None = None
+    """λ as it was given (l/r may differ from it in the last digit)."""
 
     def as_dict(self) -> dict:
         f = self.form
         return self.source.as_dict() | {
-            "lambda": self.design.lam,
+            "lambda": self.design.lam if self.lam is None else self.lam,
             "l": self.design.l,
             "delta": self.design.delta,
             "dal": f.dal,
@@ -33,7 +35,10 @@ class DalRow:
         }
 
 
-def dal_rows(design: Design, lambdas: list[float] | None = None, source: Source | None = None) -> list[DalRow]:
-    """Λ0, Λ1, Λδ, Cδ, Kδ, ν at the design's λ, or at each of ``lambdas`` (at fixed r)."""
-    designs = [design] if lambdas is None else [design.with_values(**{"lambda": lam}) for lam in lambdas]
-    return [DalRow(d, dimensionless_form(d), source or Source()) for d in designs]
+def dal_rows(design: Design, lambdas: list[float] | None = None, source: Source | None = None,
+             lam: float | None = None) -> list[DalRow]:
+    """Λ0, Λ1, Λδ, Cδ, Kδ, ν at the design's λ (``lam`` if given so), or at each of ``lambdas`` (at fixed r)."""
+    if lambdas is None:
+        return [DalRow(design, dimensionless_form(design), source or Source(), lam)]
+    designs = [design.with_values(**{"lambda": x}) for x in lambdas]
+    return [DalRow(d, dimensionless_form(d), source or Source(), x) for d, x in zip(designs, lambdas)]

@@ -25,10 +25,25 @@ SCAN_POINTS = 7201
 """Points of the scan for the roots of the static moment over the model's range of θ."""
 
 
-def stable_equilibria(d: Design, omega: float) -> np.ndarray:
-    """All stable roots of f(θ) at speed ω in the model's range (scan and Newton)."""
+TURN = 2.0 * math.pi
+
+
+def scan_window(d: Design, around: tuple[float, float] | None = None) -> tuple[float, float]:
+    """Where to look for equilibria: ±89.9° with followers; without them ±180°, widened by whole
+    turns to cover ``around`` ± 180° (a run that winds the spring past half a turn, as a large
+    moment does, settles on an equilibrium beyond ±180°: the spring makes θ and θ + 2π differ)."""
     lim = theta_limit(d.has_followers)
-    th = np.linspace(-lim, lim, SCAN_POINTS)
+    if d.has_followers or around is None:
+        return (-lim, lim)
+    down = max(0, math.ceil(-around[0] / TURN))
+    up = max(0, math.ceil(around[1] / TURN))
+    return (-math.pi - down * TURN, math.pi + up * TURN)
+
+
+def stable_equilibria(d: Design, omega: float, window: tuple[float, float] | None = None) -> np.ndarray:
+    """All stable roots of f(θ) at speed ω in the window (default: the model's range), by scan and Newton."""
+    lo, hi = window or scan_window(d)
+    th = np.linspace(lo, hi, int(round((hi - lo) / TURN * (SCAN_POINTS - 1))) + 1)
     f = static_moment(th, omega, d)
     roots = []
     for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
@@ -45,10 +60,10 @@ def _newton(d: Design, omega: float, x: float, lo: float = -math.inf, hi: float 
                             maxit=NEWTON_ITERATIONS, ftol=1e-10 * (1.0 + abs(d.k)))
 
 
-def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np.ndarray:
+def rest_points(d: Design, omega: float, stop: tuple[float, float] | None, window=None) -> np.ndarray:
     """Where the plate can come to rest: stable equilibria between the stops, and a stop
     itself where the net moment presses the plate onto it."""
-    roots = stable_equilibria(d, omega)
+    roots = stable_equilibria(d, omega, window)
     if stop is None:
         return roots
     lo, hi = stop
@@ -61,7 +76,7 @@ def rest_points(d: Design, omega: float, stop: tuple[float, float] | None) -> np
 
 
 def nearest_stable(d: Design, omega: float, theta: float) -> float | None:
-    roots = stable_equilibria(d, omega)
+    roots = stable_equilibria(d, omega, scan_window(d, (theta, theta)))
     return None if not len(roots) else float(roots[np.argmin(np.abs(roots - theta))])
 
 
@@ -123,13 +138,14 @@ class EquilibriumCache:
         self._roots: dict = {}
         self._tracks: dict = {}
 
-    def roots(self, key: int, d: Design, omega: float, stop=None) -> np.ndarray:
-        if (key, omega, stop) not in self._roots:
-            self._roots[key, omega, stop] = rest_points(d, omega, stop)
-        return self._roots[key, omega, stop]
+    def roots(self, key: int, d: Design, omega: float, stop=None, window=None) -> np.ndarray:
+        window = window or scan_window(d)
+        if (key, omega, stop, window) not in self._roots:
+            self._roots[key, omega, stop, window] = rest_points(d, omega, stop, window)
+        return self._roots[key, omega, stop, window]
 
-    def nearest(self, key: int, d: Design, omega: float, theta: float, stop=None) -> float | None:
-        r = self.roots(key, d, omega, stop)
+    def nearest(self, key: int, d: Design, omega: float, theta: float, stop=None, around=None) -> float | None:
+        r = self.roots(key, d, omega, stop, scan_window(d, around or (theta, theta)))
         return None if not len(r) else float(r[np.argmin(np.abs(r - theta))])
 
     def track(self, key: int, d: Design, theta0: float, n: int):

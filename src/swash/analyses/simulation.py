@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import Design
-from ..model.parameters import FOLLOWER_THETA_LIMIT
+from ..model.parameters import FOLLOWER_THETA_LIMIT, RUN_TURNS_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
 from .simulation_batch import integrate_runs
@@ -23,6 +23,8 @@ from .speed_profile import SpeedProfile
 STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
 LIMIT_MESSAGE = (f"|θ| reached {math.degrees(FOLLOWER_THETA_LIMIT):.3g}° at t = {{t:.6g}} s: sec⁴θ grows without "
                  "bound, eq. 10 no longer holds")
+TURNS_MESSAGE = (f"|θ| passed {RUN_TURNS_LIMIT} turns of the plate at t = {{t:.6g}} s: the moment overwhelms the "
+                 "spring, no mechanism winds that far")
 
 
 @dataclass
@@ -133,7 +135,7 @@ def trajectory_table(runs: list[Trajectory]) -> Table:
 def summarise(d: Design, key: int, cache: EquilibriumCache, t, theta, omega, theta0: float, status: str,
               message: str, impacts: int, t_settle_from: float, stop=None) -> Summary:
     """The summary of one run (see :class:`Summary`)."""
-    eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop)
+    eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop, (float(theta.min()), float(theta.max())))
     tracked, lost_w, lost_t = cache.track(key, d, theta0, len(t))
     overshoot = settling = None
     settled = False
@@ -225,7 +227,7 @@ def simulate(
         status = STATUS_WORDS[int(res.status[r])]
         message = res.message[r] if res.status[r] != 0 else ""
         if res.status[r] == 1:
-            message = LIMIT_MESSAGE.format(t=res.t_final[r])
+            message = (LIMIT_MESSAGE if d.has_followers else TURNS_MESSAGE).format(t=res.t_final[r])
         stop = None if stop_rows is None else (float(stop_rows.lo[r]), float(stop_rows.hi[r]))
         if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
             stop = None

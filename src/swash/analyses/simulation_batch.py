@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import Coefficients, Design, acceleration_terms
 from ..model.equations import acceleration_jacobian
-from ..model.parameters import FOLLOWER_THETA_LIMIT
+from ..model.parameters import run_limit
 from .speed_profile import SpeedProfile
 
 TERMS = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
@@ -69,7 +69,7 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
 
     batch = Eq10Batch(designs, di, profile)
     t_end = float(t_eval[-1])
-    limit = np.array([FOLLOWER_THETA_LIMIT if designs[i].has_followers else np.inf for i in di])
+    limit = np.array([run_limit(designs[i].has_followers) for i in di])
     stiff = batch.stiff(y0, y_end, t_end)
     parts = []
     for rows, method in ((np.flatnonzero(~stiff), "dop853"), (np.flatnonzero(stiff), "rodas")):
@@ -78,7 +78,7 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
         sub = Eq10Batch(designs, di[rows], profile)
         res = integrate_batch(
             sub.rhs, (0.0, t_end), y0[rows], t_eval, rtol=rtol, atol=atol, stops=_rows_of(stop_rows, rows),
-            q_limit=limit[rows] if np.isfinite(limit).any() else None, progress=progress, method=method,
+            q_limit=limit[rows], progress=progress, method=method,
             jac=sub.jac, dfdt=None if profile.constant_speed else sub.dfdt)
         parts.append((rows, res))
     return merge(parts, len(y0)), stiff

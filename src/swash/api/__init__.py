@@ -11,6 +11,8 @@ spec table it came from (``[sweep] range``).
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -28,6 +30,29 @@ NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows t
 
 
 # -- inputs ------------------------------------------------------------------------------
+
+@contextlib.contextmanager
+def _about(spec):
+    """Errors about one spec name its file."""
+    try:
+        yield
+    except InputError as exc:
+        where = spec.source if isinstance(spec, Spec) else None
+        if where and not str(exc).startswith(where):
+            raise InputError(f"{where}: {exc}") from None
+        raise
+
+
+def _one_spec(function):
+    """The analysis of one spec: its input errors name the spec's file."""
+
+    @functools.wraps(function)
+    def run(spec, *args, **kwargs):
+        with _about(spec):
+            return function(spec, *args, **kwargs)
+
+    return run
+
 
 def _design(item: Spec | Design) -> Design:
     return item.to_design() if isinstance(item, Spec) else item
@@ -83,8 +108,14 @@ def _speed(value, option: str) -> float | None:
 
 
 def _needs_spring(design: Design, command: str) -> None:
+    """The envelope check follows the branch from rest at θs = θ̄ + M/k: it needs a spring, and θs in the model."""
     if not design.k > 0:
         raise InputError(NEEDS_SPRING.format(command=command, k=design.k))
+    rest, limit = design.theta_bar + design.moment / design.k, theta_limit(design.has_followers)
+    if not abs(rest) < limit:
+        raise InputError(f"the moment M = {design.moment:g} N*m over the spring k = {design.k:g} N*m/rad puts the "
+                         f"plate at rest at θ̄ + M/k = {math.degrees(rest):.4g} deg, beyond the model's "
+                         f"±{math.degrees(limit):.4g} deg: no operating branch for {command} to follow")
 
 
 def _bounds(option, operating, name: str, default: tuple[float, float]):
@@ -119,6 +150,7 @@ def envelope(spec: Spec | Design, omega=None, theta=None):
 
 # -- the analyses ------------------------------------------------------------------------
 
+@_one_spec
 def dal(spec: Spec | Design, lambdas: list[float] | None = None) -> list:
     """Λ0, Λ1, Λδ, Cδ, Kδ, ν (eqs. 12-13) at the design's λ, or at each of ``lambdas`` (DalRow results)."""
     from ..analyses.dal import dal_rows
@@ -128,9 +160,10 @@ def dal(spec: Spec | Design, lambdas: list[float] | None = None) -> list:
             problem = PARAMETERS["lambda"].problem(lam)
             if problem is not None:
                 raise InputError(f"--lambda: λ {problem}")
-    return dal_rows(_design(spec), lambdas, _source(spec))
+    return dal_rows(_design(spec), lambdas, _source(spec), spec.lam if isinstance(spec, Spec) else None)
 
 
+@_one_spec
 def convert(spec: Spec | Design, to_delta: int, target_dal: float | None = None):
     """Equivalent designs under constraint ``to_delta`` (eq. 18), c, k and M scaled by A_new/A_old."""
     from ..analyses.convert import equivalent_designs
@@ -143,6 +176,7 @@ def convert(spec: Spec | Design, to_delta: int, target_dal: float | None = None)
     return equivalent_designs(_design(spec), to_delta, target_dal, _source(spec))
 
 
+@_one_spec
 def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=None, omega=None):
     """The bifurcation diagram in ``param``: options first, then the spec's [sweep] table, then defaults.
 
@@ -167,7 +201,8 @@ def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=N
         "[sweep] theta_range", sweep.theta if sweep else None)
     w = _speed(omega, "--omega") if omega is not None else (sweep.omega if sweep else None)
     if name != "omega" and w is None:
-        raise InputError(f"--omega is needed to sweep {name} (the fixed shaft speed)")
+        raise InputError(f"--omega is needed to sweep {name} (the fixed shaft speed; or `omega` in the spec's "
+                         "[sweep] table)")
     if name == "omega" and omega is not None:
         raise InputError("--omega is the fixed speed of a non-omega sweep; give the speed range with --range")
     if p_range is None:
@@ -200,9 +235,11 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
     from ..analyses.check import check as run_check
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
-    envs = [envelope(s, omega, theta) for s in items]
+    envs = []
     for s in items:
-        _needs_spring(_design(s), "check")
+        with _about(s):
+            envs.append(envelope(s, omega, theta))
+            _needs_spring(_design(s), "check")
     results = [None] * len(items)
     for env in dict.fromkeys(envs):  # one vectorised check per distinct envelope
         idx = [i for i, e in enumerate(envs) if e == env]
@@ -216,6 +253,7 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
     return reports
 
 
+@_one_spec
 def stability_map(spec: Spec | Design, x, y, grid: int = 200, fold_speed=None, omega=None, theta=None):
     """The two-parameter map over axes ``x`` and ``y`` ("P:LO:HI" strings or Axis objects)."""
     from ..analyses.stability_map import MAX_GRID, Axis
@@ -271,13 +309,14 @@ def tolerance(specs, vary, samples: int = 10_000, seed: int = 0, omega=None, the
     texts = [vary] if isinstance(vary, (str, Variation)) else list(vary)
     jobs = []
     for spec in items:
-        d = _design(spec)
-        env = envelope(spec, omega, theta)
-        if texts and all(isinstance(v, Variation) for v in texts):
-            found = tuple(texts)
-        else:
-            found = options.variations([str(v) for v in texts], d, distribution)
-        _needs_spring(d, "tolerance")
+        with _about(spec):
+            d = _design(spec)
+            env = envelope(spec, omega, theta)
+            if texts and all(isinstance(v, Variation) for v in texts):
+                found = tuple(texts)
+            else:
+                found = options.variations([str(v) for v in texts], d, distribution)
+            _needs_spring(d, "tolerance")
         jobs.append((spec, d, found, env))
     results = []
     for i, (spec, d, found, env) in enumerate(jobs):

@@ -12,6 +12,7 @@ import importlib
 import os
 import sys
 import types
+from typing import Annotated
 
 
 def _without_pydantic_plugins() -> None:
@@ -39,13 +40,22 @@ HELP = ("Dynamics of the variable-stroke swash plate mechanism: DAL, equivalent 
         "simulations and bifurcation diagrams.")
 
 
+def _version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        print(f"swash {__version__}")
+        raise typer.Exit()
+
+
 def make_app(names: tuple[str, ...] = COMMANDS) -> typer.Typer:
     """The typer app with the commands ``names`` registered."""
     app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
 
     @app.callback()
-    def swash() -> None:  # a group even with one command registered
-        pass
+    def swash(version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_version,
+                                                   help="print the version and exit")] = False) -> None:
+        """A group even with one command registered."""
 
     for name in names:
         module = importlib.import_module(f"{__name__}.{name}")
@@ -60,5 +70,18 @@ def __getattr__(name: str):
 
 
 def main() -> None:
+    import signal
+
+    from .common import on_terminate
+
+    signal.signal(signal.SIGTERM, on_terminate)
     args = sys.argv[1:]
-    make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)()
+    try:
+        app = make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)
+        app()
+    except Exception as exc:  # noqa: BLE001 - the commands have their own guard; this is for the app itself
+        from .common import EXIT_BUG, warn
+
+        warn(f"error: swash failed unexpectedly ({type(exc).__name__}: {' '.join(str(exc).split())[:300]}); "
+             "this is a bug in swash, please report it with the command line")
+        sys.exit(EXIT_BUG)

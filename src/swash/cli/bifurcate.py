@@ -8,7 +8,9 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, wrote
+from .common import (
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, warn, wrote,
+)
 
 NAME = "bifurcate"
 FILES = ["branches.csv", "special_points.csv", "bifurcation.png"]
@@ -70,3 +72,9 @@ def show(diagram) -> None:
     out.print(table)
     stable = sum(int(b.stable.any()) for b in diagram.branches)
     say(f"{len(diagram.branches)} branches ({stable} with stable parts)")
+    for p in diagram.degenerate:
+        say(f"note: at {diagram.param} = {display_value(diagram.param, p)} every θ is an equilibrium "
+            "(the design has no spring and no moment there); drawn as one line")
+    if not diagram.branches:
+        warn("note: no equilibrium found in the window; a very wide window can hide branches from the seed "
+             "scan (41 lines each way): narrow --range or --theta")

@@ -47,6 +47,11 @@ def failure_text(r: dict) -> str:
         return "-"
     at = f"{r['fail_speed'] / RPM:.6g} rpm"
     angle = f"θ = {math.degrees(r['fail_theta']):.4g}°"
+    critical = r["critical_speed"]
+    if r["critical_type"] == "fold" and critical is not None and critical < r["envelope"]["omega_min"]:
+        where = f"θ = {math.degrees(r['critical_theta']):.4g}°"
+        return (f"no operating equilibrium at {at}: the branch folded at {critical / RPM:.6g} rpm ({where}), "
+                "below the envelope")
     return {
         "fold": f"fold at {at} ({angle}): the plate jumps",
         "loses_stability": f"loses stability at {at} (branch point at {angle})",

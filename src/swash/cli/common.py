@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import math
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -23,6 +24,15 @@ out = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() el
 err = Console(stderr=True, highlight=False, emoji=False, width=None if sys.stderr.isatty() else WIDE)
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_BUG = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that half-written outputs are removed as on Ctrl-C."""
+
+
+def on_terminate(signum, frame) -> None:
+    raise Terminated()
 STDIN = "-"
 
 SpecArgs = Annotated[Optional[list[str]], typer.Argument(help="spec files (TOML or YAML); - for standard input",
@@ -48,7 +58,8 @@ def say(text: str) -> None:
 
 
 def warn(text: str) -> None:
-    err.print(text, markup=False)
+    """A message on stderr, one unwrapped line per problem (scripts grep them)."""
+    err.print(text, markup=False, soft_wrap=True)
 
 
 def guarded(name: str):
@@ -58,20 +69,25 @@ def guarded(name: str):
         @functools.wraps(command)
         def run(*args, **kwargs):
             try:
-                return command(*args, **kwargs)
+                with warnings.catch_warnings():  # numerical warnings are no message for people
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    return command(*args, **kwargs)
             except (typer.Exit, typer.Abort, SystemExit):
                 raise
             except SpecError as exc:
                 for line in exc.problems:
                     warn(f"error: {line}")
             except InputError as exc:
-                warn(f"error: {exc}")
+                warn(f"error: {' '.join(str(exc).split())}")
             except OSError as exc:  # an output that cannot be written: a path in the way, no permission, a full disk
                 where = f" {exc.filename}" if exc.filename else ""
                 warn(f"error: cannot write{where}: {exc.strerror or exc}")
             except KeyboardInterrupt:
-                warn("interrupted")
-                raise typer.Exit(130) from None
+                warn("interrupted: no output was written")
+                raise typer.Exit(EXIT_INTERRUPTED) from None
+            except Terminated:
+                warn("terminated: no output was written")
+                raise typer.Exit(EXIT_TERMINATED) from None
             except Exception as exc:  # noqa: BLE001 - the last line of defence
                 message = " ".join(str(exc).split())[:300]
                 warn(f"error: swash {name} failed unexpectedly ({type(exc).__name__}: {message}); this is a bug in "

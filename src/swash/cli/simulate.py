@@ -43,7 +43,7 @@ def command(
     ramp_time: Annotated[Optional[str], typer.Option("--ramp-time", help="ramp duration, e.g. 2 or 2s (default: the "
                                                      "whole run)", show_default=False)] = None,
     omega_profile: Annotated[
-        Optional[Path], typer.Option("--omega-profile", help="CSV with columns t [s] and rpm", show_default=False)
+        Optional[Path], typer.Option("--omega-profile", help="CSV with columns t (s) and rpm", show_default=False)
     ] = None,
     t_end: Annotated[Optional[str], typer.Option("--t-end", help="end time, e.g. 5 or 500ms (default: long enough to "
                                                  "settle)", show_default=False)] = None,
@@ -51,7 +51,7 @@ def command(
         Optional[str], typer.Option("--theta0", help="initial angle, or a grid -10deg:40deg:1deg (default θ̄)",
                                     show_default=False)
     ] = None,
-    theta_dot0: Annotated[float, typer.Option("--theta-dot0", help="initial angular velocity [rad/s]")] = 0.0,
+    theta_dot0: Annotated[float, typer.Option("--theta-dot0", help="initial angular velocity (rad/s)")] = 0.0,
     rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance")] = 1e-8,
     atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
     samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,

@@ -48,8 +48,8 @@ def command(
                                               "(spread = half-width)")] = "normal",
     workers: Annotated[int, typer.Option("--workers", help="local worker processes")] = 1,
     scheduler: Annotated[
-        Optional[str], typer.Option("--scheduler", help="run on the Dask cluster at this address (needs swash[dask])",
-                                    show_default=False)
+        Optional[str], typer.Option("--scheduler", show_default=False,
+                                    help='run on the Dask cluster at this address (needs pip install "swash\\[dask]")')
     ] = None,
     out_dir: OutOpt = None,
     no_plot: NoPlotOpt = False,

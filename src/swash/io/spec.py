@@ -131,13 +131,21 @@ class Stops(_Table):
         return self
 
 
+SPAN_SCHEMA = {"anyOf": [{"type": "string", "pattern": "^[^:]+:[^:]+$"},
+                         {"type": "array", "items": {"type": ["number", "string"]}, "minItems": 2, "maxItems": 2}]}
+"""A range in a spec: "START:STOP" with optional units (or a pair of values)."""
+
+
+def Span(description: str) -> Any:
+    return Annotated[tuple[float, float] | None, WithJsonSchema(SPAN_SCHEMA | {"description": description})]
+
+
 class Sweep(_Table):
     """The default sweep of `swash bifurcate` for this design (its options override it)."""
 
     param: Literal[SWEEPABLE] = Field(description="the parameter to sweep")
-    range: tuple[float, float] | None = Field(None, description='"START:STOP" in the parameter\'s units')
-    theta: tuple[float, float] | None = Field(None, alias="theta_range",
-                                              description='"START:STOP" angles, e.g. "-90 deg:90 deg"')
+    range: Span('"START:STOP" in the parameter\'s units') = None
+    theta: Span('"START:STOP" angles, e.g. "-90 deg:90 deg"') = Field(None, alias="theta_range")
     omega: Quantity("omega", "fixed shaft speed of a non-omega sweep") | None = None
 
     @model_validator(mode="before")
@@ -150,11 +158,14 @@ class Sweep(_Table):
         dims = {"range": PARAMETERS[param].dimension if param in SWEEPABLE else "dimensionless",
                 "theta_range": "angle", "theta": "angle"}
         for key, dimension in dims.items():
-            if isinstance(data.get(key), str):
-                try:
-                    data[key] = parse_span(data[key], dimension, step=False)
-                except QuantityError as exc:
-                    raise ValueError(f"{key}: {exc}") from None
+            value = data.get(key)
+            try:
+                if isinstance(value, str):
+                    data[key] = parse_span(value, dimension, step=False)
+                elif isinstance(value, (list, tuple)) and len(value) == 2:
+                    data[key] = tuple(to_si(v, dimension) for v in value)
+            except QuantityError as exc:
+                raise ValueError(f"{key}: {exc}") from None
         return data
 
 

@@ -59,6 +59,7 @@ def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
     import tempfile  # pulls in random and hashlib: only when a file is written
 
     temps: list[tuple[Path, Path]] = []
+    path = None
     try:
         for path, write in outputs.items():
             path = Path(path)
@@ -70,10 +71,17 @@ def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
             os.chmod(tmp, 0o666 & ~_umask())
         for tmp, path in temps:
             os.replace(tmp, path)
+    except OSError as exc:  # name the output the user asked for, not its temporary twin
+        _remove(temps)
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     except BaseException:
-        for tmp, _ in temps:
-            tmp.unlink(missing_ok=True)
+        _remove(temps)
         raise
+
+
+def _remove(temps: list[tuple[Path, Path]]) -> None:
+    for tmp, _ in temps:
+        tmp.unlink(missing_ok=True)
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:

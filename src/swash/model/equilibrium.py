@@ -98,6 +98,25 @@ class EquilibriumProblem:
         c = self._poly(p, 0)
         return sum(abs(ci * gj) for ci, gj in zip(c, g))
 
+    def degenerate_parameters(self, rtol: float = 1e-12) -> list[float]:
+        """The p at which f(θ, p) = 0 for every θ (all five coefficients vanish), e.g. ω = 0 without
+        spring and moment: there every angle is an equilibrium."""
+        rows = [row for row in self._rows if any(row)]
+        if not rows:
+            return []
+        a0, a1, a2 = rows[0]
+        if a2:
+            disc = a1 * a1 - 4.0 * a2 * a0
+            candidates = [] if disc < 0 else [(-a1 + sgn * math.sqrt(disc)) / (2.0 * a2) for sgn in (1.0, -1.0)]
+        else:
+            candidates = [] if not a1 else [-a0 / a1]
+        out = []
+        for p in dict.fromkeys(candidates):
+            sizes = [abs(c0) + abs(c1 * p) + abs(c2 * p * p) for c0, c1, c2 in rows]
+            if all(abs(c0 + p * (c1 + p * c2)) <= rtol * max(size, 1e-300) for (c0, c1, c2), size in zip(rows, sizes)):
+                out.append(p + 0.0)  # no negative zero
+        return sorted(out)
+
     def parameter_roots(self, x) -> list[float]:
         """Real p with f(x, p) = 0 at fixed x: the closed form along an equilibrium curve."""
         g = self._g(float(x))[0]

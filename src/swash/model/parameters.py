@@ -174,6 +174,16 @@ def default_range(name: str, value: float, omega_max: float | None = None) -> tu
     return (max(lo, p.lo), min(2.0 * value, p.hi))
 
 
+RUN_TURNS_LIMIT = 2
+"""A run without followers ends when |θ| passes this many turns of the plate: eq. 11 holds at
+any angle, but a spring wound further belongs to no mechanism."""
+
+
+def run_limit(followers: bool) -> float:
+    """|θ| at which a simulation ends (status "model limit")."""
+    return FOLLOWER_THETA_LIMIT if followers else RUN_TURNS_LIMIT * 2.0 * math.pi
+
+
 def theta_limit(followers: bool) -> float:
     """The largest |θ| of the model: 180° (eq. 11 holds at every angle), 89.9° with followers."""
     return FOLLOWER_THETA_LIMIT if followers else math.pi

@@ -25,6 +25,8 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str):
             stable = bool(st[lo])
             ax.plot(p[seg], th[seg], color="tab:blue" if stable else "tab:red",
                     linestyle="-" if stable else "--", linewidth=1.8 if stable else 1.3)
+    for p in diagram.degenerate:
+        ax.axvline(p * factor, color="tab:purple", linewidth=2.5, alpha=0.5, zorder=1)
     styles = {"fold": ("o", "k", "fold"), "branch_point": ("s", "tab:green", "branch point")}
     for i, sp in enumerate(diagram.special_points):
         marker, color, word = styles[sp.type]
@@ -47,10 +49,14 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str):
         handles.append(Line2D([], [], color="tab:green", marker="s", linestyle="none", label="branch point"))
     from matplotlib.patches import Patch
 
+    if diagram.degenerate:
+        handles.append(Line2D([], [], color="tab:purple", linewidth=2.5, alpha=0.5, label="every θ an equilibrium"))
     handles.append(Patch(color="0.9", label="practical range 0-30°"))
     # below the axes, so that it hides no branch (those on the window's edge included)
     fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=len(handles), frameon=False)
-    ax.set_xlim(diagram.param_range[0] * factor, diagram.param_range[1] * factor)
+    x_lo, x_hi = diagram.param_range[0] * factor, diagram.param_range[1] * factor
+    pad = 0.015 * (x_hi - x_lo) if diagram.degenerate else 0.0  # a degenerate line on an edge stays visible
+    ax.set_xlim(x_lo - pad, x_hi + pad)
     lo, hi = (math.degrees(t) for t in diagram.theta_range)
     margin = 0.03 * (hi - lo)  # so that branches on the window's edge (θ = ±180°) show
     ax.set_ylim(lo - margin, hi + margin)

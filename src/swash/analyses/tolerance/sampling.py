@@ -10,7 +10,7 @@ import numpy as np
 from ...model import Coefficients, Design
 from ...model.coefficients import COLUMNS, design_columns
 from ...model.dal import dal_of
-from ...model.parameters import PARAMETERS, VARIABLE
+from ...model.parameters import PARAMETERS, VARIABLE, theta_limit
 from ..check import REASONS as CHECK_REASONS
 from ..check import check_arrays
 from ..envelope import Envelope
@@ -87,11 +87,14 @@ def sample_columns(design: Design, variations: tuple[Variation, ...], u: dict[st
 
 
 def physical(cols: dict) -> np.ndarray:
-    """True where a sample lies in every field's physical domain and has a spring (k > 0)."""
+    """True where a sample lies in every field's physical domain, has a spring (k > 0) and rests
+    inside the model's range (|θ̄ + M/k| below 180°, 89.9° with followers)."""
     ok = cols["k"] > 0.0
     for name in ("mG", "rho", "r", "l", "c", "k", "theta_bar", "mP", "moment"):
         ok = ok & PARAMETERS[name].contains(cols[name])
-    return ok
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rest = np.abs(cols["theta_bar"] + cols["moment"] / cols["k"])
+    return ok & (rest < np.where(cols["n"] > 0, theta_limit(True), theta_limit(False)))
 
 
 def _check(plan: Plan, cols: dict, ok: np.ndarray):
