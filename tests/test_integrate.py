@@ -241,12 +241,22 @@ def test_q_limit_stops_one_trajectory():
 
     np.testing.assert_array_equal(result.status, [0, STATUS_LIMIT, 0])
     assert result.success
-    assert "q_limit" in result.message[1]
+    assert "limit of [-1, 1]" in result.message[1]
     assert result.t_final[1] == pytest.approx(0.5, abs=1e-12)
     np.testing.assert_array_equal(result.t_final[[0, 2]], 1.0)
     assert result.n_valid[1] in (50, 51) and np.all(result.n_valid[[0, 2]] == 101)
     np.testing.assert_allclose(result.y[1, 0, :50], 2.0 * t_eval[:50], atol=1e-12)
     assert np.all(result.y[1, 0, 50:] == 1.0)  # final state repeated, no NaN
+
+
+def test_a_one_sided_limit_stops_where_q_leaves_the_interval():
+    coast = second_order(lambda t, q, v, idx: np.zeros_like(q))
+    t_eval = np.linspace(0.0, 1.0, 101)
+    y0 = [[0.2, -0.8], [0.2, 0.5], [0.2, 2.0]]  # leaves below 0 at t = 0.25, stays, leaves above 1 at 0.4
+    result = integrate_batch(coast, (0.0, 1.0), y0, t_eval, q_limit=(np.zeros(3), np.ones(3)))
+    np.testing.assert_array_equal(result.status, [STATUS_LIMIT, 0, STATUS_LIMIT])
+    np.testing.assert_allclose(result.t_final, [0.25, 1.0, 0.4], atol=1e-12)
+    np.testing.assert_array_equal(result.y_final[[0, 2], 0], [0.0, 1.0])
 
 
 def test_failing_trajectory_does_not_stop_the_others():

@@ -35,7 +35,11 @@ from swash.model.equations import (
     static_moment,
 )
 from swash.model.equilibrium import EquilibriumProblem, parameter_value
-from swash.model.parameters import SWEEPABLE as PARAMETERS
+from swash.model.parameters import PARAMETERS as REGISTRY
+from swash.model.parameters import SWEEPABLE
+
+PARAMETERS = tuple(name for name in SWEEPABLE if REGISTRY[name].needs != "gas")
+"""The parameters of the plate's own equation (the gas cycle's have their oracles in test_gas_equilibria)."""
 
 # Numbers of cam followers for which T_P is derived exactly (0: no followers).
 FOLLOWER_COUNTS = (3, 4, 5, 6, 7)

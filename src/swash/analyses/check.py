@@ -30,7 +30,9 @@ from .results import Source
 CHUNK = 2048
 """Designs per vectorised block (keeps the work arrays near a few MB)."""
 
-REASONS = ("fold", "loses_stability", "leaves_window", "outside_window")
+REASONS = ("fold", "loses_stability", "leaves_window", "outside_window", "no_rest")
+"""Why a design fails; ``no_rest``: the gas and the spring hold the plate at no angle of the
+model's range at rest (it would sit on a stroke limit)."""
 
 
 @dataclass(frozen=True)
@@ -110,6 +112,10 @@ def _failures(b: OperatingBranch, env: Envelope, t_min: np.ndarray):
     reason = np.where(start_out, "outside_window", np.where(failed, names[first], None))
     fail_w = np.where(start_out, env.omega_min, np.where(failed, np.maximum(w_first, env.omega_min), np.nan))
     fail_t = np.where(start_out, np.where(trivial, ts, t_min), np.where(failed, cand_t[first, np.arange(n)], np.nan))
+    no_rest = np.isnan(ts)
+    reason, failed = np.where(no_rest, "no_rest", reason), failed | no_rest
+    fail_w, fail_t = np.where(no_rest, env.omega_min, fail_w), np.where(no_rest, np.nan, fail_t)
+    start_out = start_out & ~no_rest
     return reason, fail_w, fail_t, failed, start_out, bp_w, dgs
 
 

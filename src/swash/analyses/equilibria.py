@@ -9,7 +9,6 @@ import math
 import numpy as np
 
 from ..model import Design, inertia_M2, static_moment, stiffness
-from ..model.parameters import theta_limit
 from ..numerics.roots import newton_bracketed
 from .speed_profile import SpeedProfile
 
@@ -29,12 +28,12 @@ TURN = 2.0 * math.pi
 
 
 def scan_window(d: Design, around: tuple[float, float] | None = None) -> tuple[float, float]:
-    """Where to look for equilibria: ±89.9° with followers; without them ±180°, widened by whole
+    """Where to look for equilibria: the design's range (±89.9° with followers, 0-89.9° with gas);
+    without followers ±180°, widened by whole
     turns to cover ``around`` ± 180° (a run that winds the spring past half a turn, as a large
     moment does, settles on an equilibrium beyond ±180°: the spring makes θ and θ + 2π differ)."""
-    lim = theta_limit(d.has_followers)
     if d.has_followers or around is None:
-        return (-lim, lim)
+        return d.theta_range
     down = max(0, math.ceil(-around[0] / TURN))
     up = max(0, math.ceil(around[1] / TURN))
     return (-math.pi - down * TURN, math.pi + up * TURN)

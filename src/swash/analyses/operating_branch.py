@@ -1,7 +1,8 @@
 """The operating branch of many designs at once, followed through ω²(θ) = N(θ)/G(θ).
 
-N(θ) = M − k (θ − θ̄) is the load and G(θ) the centrifugal term (docs/model.md#envelope-check). Everything is vectorised over designs: 1-D arrays hold one value
-per design, 2-D arrays (designs, points) a grid of θ per design.
+N(θ) = M − k (θ − θ̄) + M_gas(θ; Pc) is the load (the gas moment with a [gas] table) and G(θ)
+the centrifugal term (docs/model.md#envelope-check). Everything is vectorised over designs:
+1-D arrays hold one value per design, 2-D arrays (designs, points) a grid of θ per design.
 """
 
 from __future__ import annotations
@@ -45,23 +46,45 @@ class Load:
 
     def N(self, t):
         C = self.C
-        return _col(C.M, t) - _col(C.k, t) * (t - _col(C.theta_bar, t))
+        spring = _col(C.M, t) - _col(C.k, t) * (t - _col(C.theta_bar, t))
+        return spring if C.gas is None else spring + C.gas.moment(t)[0]
+
+    def N_slope(self, t):
+        """N'(θ) = −k + M_gas'(θ)."""
+        C = self.C
+        k = -_col(C.k, t) + 0.0 * t
+        return k if C.gas is None else k + C.gas.moment(t, 1)[1]
 
     def w2(self, t):
         with np.errstate(invalid="ignore", divide="ignore"):
             return self.N(t) / self.G(t)
 
     def fold_function(self, t):
-        """N' G − N G' (N' = −k): zero where dω²/dθ = 0, a fold of an equilibrium curve."""
-        return -_col(self.C.k, t) * self.G(t) - self.N(t) * self.G(t, 1)
+        """N' G − N G': zero where dω²/dθ = 0, a fold of an equilibrium curve."""
+        return self.N_slope(t) * self.G(t) - self.N(t) * self.G(t, 1)
 
     def stiffness(self, w, t):
-        """f_θ = ω² G'(θ) + k on an equilibrium curve."""
-        return w**2 * self.G(t, 1) + _col(self.C.k, t)
+        """f_θ = ω² G'(θ) − N'(θ) on an equilibrium curve."""
+        return w**2 * self.G(t, 1) - self.N_slope(t)
 
     def rest(self):
-        """θs, where N(θs) = 0: the state at rest (ω = 0)."""
-        return self.C.theta_bar + self.C.M / self.C.k
+        """θs, where N(θs) = 0: the state at rest (ω = 0).
+
+        Without gas θs = θ̄ + M/k (the callers keep it inside the model). With gas N is not
+        linear: θs is the smallest angle of [0, limit) where N falls through 0 (the lowest
+        stable rest), found on a grid and bisected; NaN where there is none.
+        """
+        C = self.C
+        if C.gas is None:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return C.theta_bar + C.M / C.k
+        th = C.lower[:, None] + np.linspace(0.0, 1.0, GRID)[None, :] * (C.limit - C.lower)[:, None]
+        N = self.N(th)
+        j = first_true((N[:, :-1] > 0.0) & (N[:, 1:] <= 0.0))
+        rows = np.arange(len(C))
+        jc = np.clip(j, 0, GRID - 2)
+        ts = bisect(self.N, th[rows, jc], th[rows, jc + 1])
+        return np.where(j >= 0, ts, np.nan)
 
 
 class OperatingBranch(Load):
@@ -73,7 +96,7 @@ class OperatingBranch(Load):
         g_s = self.G(self.ts)
         self.trivial = np.abs(g_s) <= TRIVIAL_RTOL * (np.abs(C.A) + np.abs(C.Bd) + np.abs(C.P0))
         self.d = np.where(g_s > 0, -1.0, 1.0)  # ω² grows where (θ − θs) has the sign of −G(θs)
-        self.span = np.where(self.d > 0, C.limit - self.ts, self.ts + C.limit)  # to the limit, marching
+        self.span = np.where(self.d > 0, C.limit - self.ts, self.ts - C.lower)  # to the limit, marching
         self._march()
 
     def _march(self):
@@ -128,8 +151,7 @@ def return_speeds(b: OperatingBranch, folded: np.ndarray) -> np.ndarray:
         return out
     sub = b.take(rows)
     d, t0, w = b.d[rows], b.fold_t[rows], b.fold_w[rows]
-    lim = sub.C.limit
-    end = np.where(d > 0, lim, -lim)
+    end = np.where(d > 0, sub.C.limit, sub.C.lower)
     t = t0[:, None] + np.linspace(0.0, 1.0, GRID)[None, 1:] * (end - t0)[:, None]
     f = (w * w)[:, None] * sub.G(t) - sub.N(t)
     j = first_true(np.sign(f[:, 1:]) != np.sign(f[:, :-1]))

@@ -30,19 +30,28 @@ class Eq10Batch:
         self.single = len(designs) == 1
         self.w_const = float(profile.omega[0]) if profile.constant_speed else None
 
-    def _terms(self, rows):
-        c = self.coef.take(0 if self.single else self.di[rows])
-        return tuple(getattr(c, name) for name in TERMS)
+    def _coef(self, rows):
+        return self.coef.take(0 if self.single else self.di[rows])  # one design: scalars, the fast path
+
+    def _terms(self, rows, theta, order: int = 0):
+        """The coefficients of the rows, with M + M_gas(θ) for M (and M_gas'(θ) with order 1)."""
+        c = self._coef(rows)
+        terms = [getattr(c, name) for name in TERMS]
+        if c.gas is None:
+            return tuple(terms) + ((0.0,) if order else ())
+        gas = c.gas.moment(theta, order)
+        terms[-1] = terms[-1] + gas[0]
+        return tuple(terms) + ((gas[1],) if order else ())
 
     def _speed(self, t):
         return self.w_const if self.w_const is not None else self.profile(t)
 
     def rhs(self, t, y, idx):
-        acc = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx))
+        acc = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, y[:, 0]))
         return np.stack([y[:, 1], acc], axis=1)
 
     def jac(self, t, y, idx):
-        d_theta, d_theta_dot, _ = acceleration_jacobian(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx))
+        d_theta, d_theta_dot, _ = acceleration_jacobian(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, y[:, 0], 1))
         J = np.zeros((len(y), 2, 2))
         J[:, 0, 1] = 1.0
         J[:, 1, 0], J[:, 1, 1] = d_theta, d_theta_dot
@@ -50,7 +59,7 @@ class Eq10Batch:
 
     def dfdt(self, t, y, idx):
         """∂f/∂t through ω(t) (for the ramps and tables of a speed profile)."""
-        _, _, d_omega = acceleration_jacobian(y[:, 0], y[:, 1], self.profile(t), *self._terms(idx))
+        _, _, d_omega = acceleration_jacobian(y[:, 0], y[:, 1], self.profile(t), *self._terms(idx, y[:, 0], 1))
         return np.stack([np.zeros(len(y)), d_omega * self.profile.rate(t)], axis=1)
 
     def stiff(self, y0: np.ndarray, y_end: np.ndarray, t_end: float) -> np.ndarray:
@@ -69,7 +78,8 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
 
     batch = Eq10Batch(designs, di, profile)
     t_end = float(t_eval[-1])
-    limit = np.array([run_limit(designs[i].has_followers) for i in di])
+    hi = np.array([run_limit(designs[i].has_followers) for i in di])
+    lo = np.where([designs[i].has_gas for i in di], 0.0, -hi)  # with gas the pistons never pass TDC
     stiff = batch.stiff(y0, y_end, t_end)
     parts = []
     for rows, method in ((np.flatnonzero(~stiff), "dop853"), (np.flatnonzero(stiff), "rodas")):
@@ -78,7 +88,7 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
         sub = Eq10Batch(designs, di[rows], profile)
         res = integrate_batch(
             sub.rhs, (0.0, t_end), y0[rows], t_eval, rtol=rtol, atol=atol, stops=_rows_of(stop_rows, rows),
-            q_limit=limit[rows], progress=progress, method=method,
+            q_limit=(lo[rows], hi[rows]), progress=progress, method=method,
             jac=sub.jac, dfdt=None if profile.constant_speed else sub.dfdt)
         parts.append((rows, res))
     return merge(parts, len(y0)), stiff

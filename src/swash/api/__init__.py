@@ -107,10 +107,30 @@ def _speed(value, option: str) -> float | None:
     return w
 
 
-def _needs_spring(design: Design, command: str) -> None:
-    """The envelope check follows the branch from rest at θs = θ̄ + M/k: it needs a spring, and θs in the model."""
+def _needs_crankcase(design: Design, command: str, swept: tuple[str, ...] = ()) -> None:
+    """Every equilibrium with a gas cycle needs the crankcase pressure, unless it is swept."""
+    if design.has_gas and design.crankcase is None and "crankcase" not in swept:
+        raise InputError(f"`gas.crankcase` is needed for {command}: the crankcase pressure sets the gas moment on the "
+                         "plate; give it in the spec's [gas] table" + (" or sweep it" if command in ("bifurcate", "map")
+                                                                     else ""))
+
+
+def _in_model(design: Design, option: str, lo: float, hi: float) -> None:
+    """An angle window inside the design's range (0 to 89.9° with a gas cycle)."""
+    low, high = design.theta_range
+    if design.has_gas and lo < low:
+        raise InputError(f"{option} must not go below 0 deg with [gas]: the cycle holds for 0 <= theta < 90 deg "
+                         f"(the pistons never pass top dead centre); got {math.degrees(lo):.6g} deg")
+
+
+def _needs_spring(design: Design, command: str, swept: tuple[str, ...] = ()) -> None:
+    """The envelope check follows the branch from rest at θs: it needs a spring, and θs = θ̄ + M/k in the model
+    (with a gas cycle θs solves N(θs) = 0, and a design without one fails the check with ``no_rest``)."""
     if not design.k > 0:
         raise InputError(NEEDS_SPRING.format(command=command, k=design.k))
+    _needs_crankcase(design, command, swept)
+    if design.has_gas:
+        return
     rest, limit = design.theta_bar + design.moment / design.k, theta_limit(design.has_followers)
     if not abs(rest) < limit:
         raise InputError(f"the moment M = {design.moment:g} N*m over the spring k = {design.k:g} N*m/rad puts the "
@@ -145,6 +165,7 @@ def envelope(spec: Spec | Design, omega=None, theta=None):
     if not (-math.pi / 2 < t_lo < t_hi < math.pi / 2):
         raise InputError(f"{where}: the angle window must lie strictly inside ±90 deg with theta_min < theta_max; "
                          f"got {math.degrees(t_lo):.6g}:{math.degrees(t_hi):.6g} deg")
+    _in_model(_design(spec), where, t_lo, t_hi)
     return Envelope(w_lo, w_hi, t_lo, t_hi, f"omega: {src_w}, theta: {src_t}")
 
 
@@ -192,8 +213,8 @@ def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=N
         raise InputError("give --param (the spec has no [sweep] table)")
     if name not in SWEEPABLE:
         raise InputError(f"--param must be one of {', '.join(SWEEPABLE)}; got {name!r}")
-    if PARAMETERS[name].needs == "followers" and not d.has_followers:
-        raise InputError(f"--param {name} needs a spec with a [followers] table")
+    if not d.provides(PARAMETERS[name].needs):
+        raise InputError(f"--param {name} needs a spec with a [{PARAMETERS[name].needs}] table")
     same = sweep is not None and sweep.param == name
     p_where, p_range = ("--range", _span(range, "--range", PARAMETERS[name].dimension)) if range is not None else (
         "[sweep] range", sweep.range if same else None)
@@ -212,10 +233,13 @@ def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=N
         except ValueError as exc:
             raise InputError(f"--range is needed to sweep {name}: {exc}") from None
     p_range = _in_domain(p_where, name, *p_range)
-    limit = theta_limit(d.has_followers)
-    t_range = t_range or (-limit, limit)
-    if not (t_range[0] < t_range[1] and -limit - 1e-12 <= t_range[0] and t_range[1] <= limit + 1e-12):
-        allowed = f"-{math.degrees(limit):.3g} deg..{math.degrees(limit):.3g} deg" + (" with followers" if d.has_followers else "")
+    _needs_crankcase(d, "bifurcate", (name,))
+    low, high = d.theta_range
+    t_range = t_range or (low, high)
+    _in_model(d, t_where, *t_range)
+    if not (t_range[0] < t_range[1] and low - 1e-12 <= t_range[0] and t_range[1] <= high + 1e-12):
+        allowed = (f"{math.degrees(low):.3g} deg..{math.degrees(high):.3g} deg"
+                   + (" with [gas]" if d.has_gas else " with followers" if d.has_followers else ""))
         raise InputError(f"{t_where} must lie within {allowed} with START < STOP; "
                          f"got {math.degrees(t_range[0]):.6g}:{math.degrees(t_range[1]):.6g} deg")
     return replace(trace_equilibria(d, name, p_range, t_range, w), source=_source(spec))
@@ -241,9 +265,10 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
             envs.append(envelope(s, omega, theta))
             _needs_spring(_design(s), "check")
     results = [None] * len(items)
-    for env in dict.fromkeys(envs):  # one vectorised check per distinct envelope
-        idx = [i for i, e in enumerate(envs) if e == env]
-        for i, res in zip(idx, run_check([_design(items[i]) for i in idx], env)):
+    keys = [(e, _design(s).has_gas) for s, e in zip(items, envs)]
+    for key in dict.fromkeys(keys):  # one vectorised check per distinct envelope (with or without gas)
+        idx = [i for i, k in enumerate(keys) if k == key]
+        for i, res in zip(idx, run_check([_design(items[i]) for i in idx], key[0])):
             results[i] = res
     reports = [CheckReport(env, res, None, _source(s)) for s, env, res in zip(items, envs, results)]
     if suggest:
@@ -267,14 +292,15 @@ def stability_map(spec: Spec | Design, x, y, grid: int = 200, fold_speed=None, o
         _in_domain(option, a.param, a.lo, a.hi)
         if a.param == "k" and not a.lo > 0.0:
             raise InputError(f"{option}: k must be > 0 (the envelope check needs a bias spring); got LO = {a.lo:g}")
-        if PARAMETERS[a.param].needs == "followers" and not d.has_followers:
-            raise InputError(f"{option}: {a.param} needs a spec with a [followers] table")
+        if not d.provides(PARAMETERS[a.param].needs):
+            raise InputError(f"{option}: {a.param} needs a spec with a [{PARAMETERS[a.param].needs}] table")
     if xa.param == ya.param:
         raise InputError(f"--x and --y must name different parameters; both are {xa.param!r}")
     if {xa.param, ya.param} == {"lambda", "l"}:
         raise InputError("--x and --y: lambda and l both set the arm length (l = λ r); pair either of them with r instead")
     if "k" not in (xa.param, ya.param):
-        _needs_spring(d, "map")
+        _needs_spring(d, "map", (xa.param, ya.param))
+    _needs_crankcase(d, "map", (xa.param, ya.param))
     if isinstance(grid, bool) or not isinstance(grid, int) or not 2 <= grid <= MAX_GRID:
         raise InputError(f"--grid must be an integer from 2 to {MAX_GRID}; got {grid}")
     env = envelope(spec, omega, theta)

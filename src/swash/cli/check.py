@@ -45,6 +45,8 @@ def failure_text(r: dict) -> str:
     """Why a design fails, in words."""
     if r["passed"]:
         return "-"
+    if r["reason"] == "no_rest":
+        return "no rest angle: the gas and the spring hold the plate at no angle of 0-89.9° at rest"
     at = f"{r['fail_speed'] / RPM:.6g} rpm"
     angle = f"θ = {math.degrees(r['fail_theta']):.4g}°"
     critical = r["critical_speed"]

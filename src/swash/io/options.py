@@ -86,8 +86,8 @@ def variation(text: str, design: Design, distribution: str = "normal"):
         raise InputError(f"{where}: expected FIELD=SPREAD[:{'|'.join(DISTRIBUTIONS)}], e.g. mG=2% or l=0.1mm")
     if name not in VARIABLE:
         raise InputError(f"{where}: unknown field {name!r}; allowed: {', '.join(VARIABLE)}")
-    if PARAMETERS[name].needs == "followers" and not design.has_followers:
-        raise InputError(f"{where}: {name} varies only in a spec with a [followers] table")
+    if not design.provides(PARAMETERS[name].needs):
+        raise InputError(f"{where}: {name} varies only in a spec with a [{PARAMETERS[name].needs}] table")
     head, colon, tail = rest.rpartition(":")
     if colon:
         if tail.strip() not in DISTRIBUTIONS:

@@ -24,7 +24,7 @@ from pydantic import (
 
 from ..errors import QuantityError
 from ..model import Design
-from ..model.parameters import FOLLOWER_COUNT, PARAMETERS, SI_UNITS, SWEEPABLE
+from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SI_UNITS, SWEEPABLE
 from .units import parse_span, to_si
 
 
@@ -131,6 +131,53 @@ class Stops(_Table):
         return self
 
 
+def _fluid(value: Any) -> Any:
+    if not isinstance(value, str):
+        raise ValueError(f"must be a fluid name such as 'R1234yf'; got {value!r}")
+    return value
+
+
+class Gas(_Table):
+    """The ideal compressor cycle in the cylinders (docs/model.md#gas-forces); absolute pressures.
+
+    Either ``suction`` and ``discharge``, or a ``refrigerant`` with its ``evaporating`` and
+    ``condensing`` temperatures (saturation pressures from CoolProp, the extra swash[refrigerant]).
+    """
+
+    suction: Quantity("suction") | None = None
+    discharge: Quantity("discharge") | None = None
+    crankcase: Quantity("crankcase") | None = None
+    kappa: Quantity("kappa")
+    clearance: Quantity("clearance")
+    refrigerant: Annotated[str | None, BeforeValidator(_fluid)] = Field(
+        None, description="a CoolProp fluid name (R1234yf, R134a, R744) instead of suction and discharge")
+    evaporating: Quantity("evaporating") | None = None
+    condensing: Quantity("condensing") | None = None
+
+    @model_validator(mode="after")
+    def _pressures(self) -> "Gas":
+        given = {key: getattr(self, key) is not None for key in ("suction", "discharge")}
+        named = {key: getattr(self, key) is not None for key in ("refrigerant", "evaporating", "condensing")}
+        if any(named.values()):
+            if any(given.values()):
+                raise ValueError("give either `suction` and `discharge` or `refrigerant` with `evaporating` and "
+                                 "`condensing`, not both")
+            missing = [key for key, ok in named.items() if not ok]
+            if missing:
+                raise ValueError(f"`refrigerant` needs `evaporating` and `condensing`; `{missing[0]}` is missing")
+            from .refrigerant import saturation_pressures
+
+            self.suction, self.discharge = saturation_pressures(self.refrigerant, self.evaporating, self.condensing)
+        elif not all(given.values()):
+            missing = next(key for key, ok in given.items() if not ok)
+            raise ValueError(f"`{missing}` is missing (give `suction` and `discharge`, or a `refrigerant` with "
+                             "`evaporating` and `condensing`)")
+        if not self.discharge > self.suction:
+            raise ValueError(f"`discharge` must be above `suction`; got {self.discharge / 1e5:.6g} bar and "
+                             f"{self.suction / 1e5:.6g} bar")
+        return self
+
+
 SPAN_SCHEMA = {"anyOf": [{"type": "string", "pattern": "^[^:]+:[^:]+$"},
                          {"type": "array", "items": {"type": ["number", "string"]}, "minItems": 2, "maxItems": 2}]}
 """A range in a spec: "START:STOP" with optional units (or a pair of values)."""
@@ -189,6 +236,7 @@ class Spec(_Table):
     load: Load | None = None
     stops: Stops | None = None
     sweep: Sweep | None = None
+    gas: Gas | None = None
     _source: str | None = PrivateAttr(None)
 
     @model_validator(mode="after")
@@ -198,6 +246,25 @@ class Spec(_Table):
         problem = PARAMETERS["l"].problem(self.arm_length)
         if problem is not None:
             raise ValueError(f"the arm length l = lambda r {problem}")
+        return self
+
+    @model_validator(mode="after")
+    def _gas_needs_pistons(self) -> "Spec":
+        if self.gas is None:
+            return self
+        f = self.followers
+        if f is None or f.bore is None:
+            raise ValueError("[gas] needs a [followers] table with `bore`: the gas acts on the pistons")
+        pitch = 2.0 * self.r * math.sin(math.pi / f.n)
+        if not f.bore < pitch:
+            raise ValueError(f"`followers.bore` must fit on the pitch circle, below 2 r sin(pi/n) = {pitch * 1e3:.6g} mm "
+                             f"for n = {f.n} and r = {self.r * 1e3:.6g} mm; got {f.bore * 1e3:.6g} mm")
+        for table, key in (("operating", "theta_min"), ("operating", "theta_max"), ("stops", "theta_min"),
+                           ("stops", "theta_max")):
+            value = getattr(getattr(self, table), key) if getattr(self, table) is not None else None
+            if value is not None and value < 0.0:
+                raise ValueError(f"`{table}.{key}` must be >= 0 deg with [gas] (the cycle holds for 0 <= theta < 90 deg); "
+                                 f"got {math.degrees(value):.6g} deg")
         return self
 
     @property
@@ -231,6 +298,7 @@ class Spec(_Table):
             mP=f.mP if f else 0.0,
             moment=self.load.moment if self.load else 0.0,
             bore=f.bore if f else None,
+            **({key: getattr(self.gas, key) for key in GAS_FIELDS} if self.gas else {}),
         )
 
 

@@ -46,6 +46,9 @@ def _describe(error: dict) -> str:
         msg = f"must be one of {error.get('ctx', {}).get('expected', '')}"
     else:
         msg = msg.replace("Input should be", "must be")
+    inner = re.match(r"`(\w+)`: ", msg)
+    if inner and loc != "(top level)":  # a table's rule about one of its keys: `gas.refrigerant`: ...
+        loc, msg = f"{loc}.{inner[1]}", msg[inner.end():]
     text = f"`{loc}`: {msg}" if loc != "(top level)" else msg
     shows_input = kind == "value_error" or isinstance(error.get("input"), dict)
     if "input" in error and not shows_input:

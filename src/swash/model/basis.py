@@ -45,14 +45,21 @@ def basis(theta, order: int = 2, tan: bool = True) -> tuple[tuple, ...]:
     return tuple(rows)
 
 
-def _leibniz(u, v):
-    """The product of two Taylor jets in θ (value and three derivatives)."""
+def leibniz(u, v):
+    """The product of two θ-jets (value and three derivatives), by Leibniz's rule."""
     return (
         u[0] * v[0],
         u[1] * v[0] + u[0] * v[1],
         u[2] * v[0] + 2.0 * u[1] * v[1] + u[0] * v[2],
         u[3] * v[0] + 3.0 * (u[2] * v[1] + u[1] * v[2]) + u[0] * v[3],
     )
+
+
+def cos3_jet(theta) -> tuple:
+    """cos³θ and its first three θ-derivatives (the scale factor of :func:`scaled_basis`)."""
+    theta, s, c = _trig(theta)
+    C = (c, -s, -c, s)
+    return leibniz(leibniz(C, C), C)
 
 
 def scaled_basis(theta, order: int = 3) -> tuple[tuple, ...]:
@@ -65,8 +72,8 @@ def scaled_basis(theta, order: int = 3) -> tuple[tuple, ...]:
     theta, s, c = _trig(theta)
     one, zero = (1.0, 0.0) if isinstance(theta, float) else (np.ones_like(theta), np.zeros_like(theta))
     S, C = (s, c, -s, -c), (c, -s, -c, s)
-    C3 = _leibniz(_leibniz(C, C), C)
-    cols = (_leibniz(_leibniz(S, C), C3), _leibniz(S, C3), S, _leibniz((theta * one, one, zero, zero), C3), C3)
+    C3 = leibniz(leibniz(C, C), C)
+    cols = (leibniz(leibniz(S, C), C3), leibniz(S, C3), S, leibniz((theta * one, one, zero, zero), C3), C3)
     return tuple(tuple(col[a] for col in cols) for a in range(order + 1))
 
 

@@ -13,10 +13,13 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .design import Design
+from .gas_load import GasLoad
 from .parameters import theta_limit
 
 COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment")
 """The Design fields the coefficients are made of."""
+GAS_FIELDS = ("bore", "clearance", "kappa", "suction", "discharge", "crankcase")
+"""The further fields of a design with a gas cycle (with n and r, the gas moment's)."""
 
 
 def inertia_terms(mG, rho, r, l, delta, n, mP):
@@ -36,12 +39,13 @@ def moment_rows(w, A, Bd, P0, k, theta_bar, M):
 
 
 def design_columns(d: Design, values: dict | None = None) -> dict:
-    """The design's :data:`COLUMNS` with some parameters replaced by arrays (one design per element).
+    """The design's :data:`COLUMNS` (and :data:`GAS_FIELDS` with a gas cycle) with some parameters
+    replaced by arrays (one design per element).
 
     ``values`` maps parameter names to arrays; ``lambda`` sets l = λ r at the (possibly
     replaced) r, while ``r`` alone keeps l; ``omega`` is no design field and is ignored.
     """
-    cols = {name: getattr(d, name) for name in COLUMNS}
+    cols = {name: getattr(d, name) for name in COLUMNS + (GAS_FIELDS if d.has_gas else ())}
     values = values or {}
     for name, v in values.items():
         if name in cols:
@@ -63,30 +67,58 @@ class Coefficients:
     theta_bar: np.ndarray
     M: np.ndarray
     followers: np.ndarray
+    gas: GasLoad | None = None
+    """The gas cycle of every design (all designs of a batch have one, or none has)."""
 
     @classmethod
     def of(cls, designs: list[Design]) -> Coefficients:
-        return cls.from_columns(**{name: [getattr(d, name) for d in designs] for name in COLUMNS})
+        with_gas = {d.has_gas for d in designs}
+        if len(with_gas) > 1:
+            raise ValueError("a batch of designs is either all with a gas cycle or all without")
+        names = COLUMNS + (GAS_FIELDS if True in with_gas else ())
+        return cls.from_columns(**{name: [getattr(d, name) for d in designs] for name in names})
 
     @classmethod
-    def from_columns(cls, *, mG, rho, r, l, delta, k, theta_bar, c=0.0, n=0, mP=0.0, moment=0.0) -> Coefficients:
-        """From arrays (or scalars, broadcast) of the Design fields (:data:`COLUMNS`), SI units."""
-        mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment = np.broadcast_arrays(
-            *(np.asarray(v, dtype=float) for v in (mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment))
+    def from_columns(cls, *, mG, rho, r, l, delta, k, theta_bar, c=0.0, n=0, mP=0.0, moment=0.0,
+                     **gas) -> Coefficients:
+        """From arrays (or scalars, broadcast) of the Design fields (:data:`COLUMNS`, and the
+        :data:`GAS_FIELDS` for designs with a gas cycle), SI units."""
+        if set(gas) - set(GAS_FIELDS):
+            raise TypeError(f"unknown design fields {sorted(set(gas) - set(GAS_FIELDS))}")
+        if all(gas.get(name) is None for name in GAS_FIELDS):
+            gas = {}
+        elif any(gas.get(name) is None for name in GAS_FIELDS):
+            raise ValueError(f"a gas cycle needs every one of {', '.join(GAS_FIELDS)}")
+        mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment, *rest = np.broadcast_arrays(
+            *(np.asarray(v, dtype=float) for v in (mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment,
+                                                    *(gas[name] for name in GAS_FIELDS if gas)))
         )
         A, Bd, P0 = inertia_terms(mG, rho, r, l, delta, n, mP)
-        return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0)
+        load = GasLoad.from_columns(n=n, r=r, **dict(zip(GAS_FIELDS, rest))) if gas else None
+        return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0, load)
 
     def __len__(self) -> int:
         return len(self.A)
 
     def take(self, idx) -> Coefficients:
-        return Coefficients(*(getattr(self, f.name)[idx] for f in fields(self)))
+        return Coefficients(*(getattr(self, f.name)[idx] for f in fields(self) if f.name != "gas"),
+                            None if self.gas is None else self.gas.take(idx))
 
     @property
     def limit(self) -> np.ndarray:
         """The largest |θ| of the model per design (89.9° with followers, else 180°)."""
         return np.where(self.followers, theta_limit(True), theta_limit(False))
+
+    @property
+    def lower(self) -> np.ndarray:
+        """The smallest θ of the model per design: 0 with a gas cycle (pistons never pass TDC), else −limit."""
+        return np.zeros_like(self.A) if self.gas is not None else -self.limit
+
+    def gas_moment(self, theta, order: int = 0):
+        """M_gas and its θ-derivatives (order + 1, *θ.shape), zeros without a gas cycle."""
+        if self.gas is None:
+            return np.zeros((order + 1,) + np.shape(theta))
+        return self.gas.moment(theta, order)
 
     @property
     def has_tan_terms(self) -> bool:

@@ -89,8 +89,10 @@ def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
     return -(gyro + f + c * theta_dot) / (A + 3.0 * P0 * sec4)
 
 
-def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
+def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, dM=0.0):
     """∂θ''/∂θ, ∂θ''/∂θ' and ∂θ''/∂ω of :func:`acceleration_terms` (eq. 10), elementwise.
+
+    ``dM`` is ∂M/∂θ of a moment that depends on θ (the gas moment), 0 for a constant one.
 
     With S = sec⁴θ, t = tan θ: M2 = A + 3 P0 S, gyro = 6 P0 S t θ'², f = ω² G + k (θ − θ̄) − M
     and θ'' = −(gyro + f + c θ')/M2, so ∂θ''/∂θ = −[∂gyro/∂θ + ω² G' + k + θ'' ∂M2/∂θ]/M2 with
@@ -99,7 +101,7 @@ def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M
     G, G1 = centrifugal_G(theta, A, Bd, P0), centrifugal_G(theta, A, Bd, P0, order=1)
     if np.isscalar(P0) and P0 == 0.0:
         shape = np.broadcast(theta, theta_dot, omega, A).shape
-        return (np.broadcast_to(-(omega**2 * G1 + k) / A, shape), np.broadcast_to(-c / A, shape),
+        return (np.broadcast_to(-(omega**2 * G1 + k - dM) / A, shape), np.broadcast_to(-c / A, shape),
                 np.broadcast_to(-2.0 * omega * G / A, shape))
     t = np.tan(theta)
     sec2 = 1.0 + t * t
@@ -107,37 +109,37 @@ def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M
     M2 = A + 3.0 * P0 * S
     acc = acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M)
     d_gyro = 6.0 * P0 * theta_dot**2 * S * (4.0 * t * t + sec2)
-    d_theta = -(d_gyro + omega**2 * G1 + k + acc * 12.0 * P0 * S * t) / M2
+    d_theta = -(d_gyro + omega**2 * G1 + k - dM + acc * 12.0 * P0 * S * t) / M2
     d_theta_dot = -(12.0 * P0 * S * t * theta_dot + c) / M2
     return d_theta, d_theta_dot, -2.0 * omega * G / M2
 
 
+def gas_load(theta, d: Design, order: int = 0):
+    """M_gas(θ; Pc) of the design and its θ-derivatives, shape (order + 1, *θ.shape); zeros
+    without a gas cycle (docs/model.md#gas-forces)."""
+    if not d.has_gas:
+        return np.zeros((order + 1,) + np.shape(theta))
+    from .gas_load import GasLoad
+
+    return GasLoad.of(d).moment(theta, order)
+
+
 def static_moment(theta, omega, d: Design):
-    """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ: equilibria are its roots (eq. 10)."""
+    """f(θ) = ω² (H(θ) − δ J3) sin θ + k (θ − θ̄) − Fθ, Fθ = M + M_gas(θ): equilibria are its roots (eq. 10)."""
     A, Bd, P0 = _terms(d)
-    return omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
+    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
+    return f - gas_load(theta, d)[0] if d.has_gas else f
 
 
 def stiffness(theta, omega, d: Design):
-    """f_θ(θ) = ω² G'(θ) + k: the stiffness of the linearisation about an equilibrium."""
+    """f_θ(θ) = ω² G'(θ) + k − M_gas'(θ): the stiffness of the linearisation about an equilibrium."""
     A, Bd, P0 = _terms(d)
-    return omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
-
-
-def speed_squared(theta, A, Bd, P0, k, theta_bar, M, order: int = 0):
-    """ω²(θ) = N(θ)/G(θ) along an equilibrium curve, N = M − k (θ − θ̄) (docs/model.md#equilibria), or its θ-derivative.
-
-    Where G = 0 the result is ±inf or NaN; callers mask those.
-    """
-    G = centrifugal_G(theta, A, Bd, P0)
-    N = M - k * (theta - theta_bar)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        if order == 0:
-            return N / G
-        return (-k * G - N * centrifugal_G(theta, A, Bd, P0, order=1)) / (G * G)
+    f_theta = omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
+    return f_theta - gas_load(theta, d, 1)[1] if d.has_gas else f_theta
 
 
 def acceleration(theta, theta_dot, omega, d: Design):
-    """θ'' from eq. 10 (eq. 11 when the design has no followers)."""
+    """θ'' from eq. 10 (eq. 11 when the design has no followers), with the averaged gas moment."""
     A, Bd, P0 = _terms(d)
-    return acceleration_terms(theta, theta_dot, omega, A, Bd, P0, d.c, d.k, d.theta_bar, d.moment)
+    M = d.moment + gas_load(theta, d)[0] if d.has_gas else d.moment
+    return acceleration_terms(theta, theta_dot, omega, A, Bd, P0, d.c, d.k, d.theta_bar, M)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .basis import basis
 from .design import Design
+from .gas_load import GasTerm
 from .parameters import SWEEPABLE, unknown
 from .polynomial import parameter_coefficients
 
@@ -40,14 +41,16 @@ class EquilibriumProblem:
     Methods accept floats (fast path, plain math) or numpy arrays.
     """
 
-    def __init__(self, a: np.ndarray):
+    def __init__(self, a: np.ndarray, gas: GasTerm | None = None):
         self.a = np.asarray(a, dtype=float)
+        self.gas = gas
         self._rows = [tuple(float(v) for v in row) for row in self.a]
         self.has_tan_terms = bool(np.any(self.a[2] != 0.0))
 
     @classmethod
     def for_design(cls, d: Design, omega: float, name: str) -> EquilibriumProblem:
-        return cls(coefficients(d, omega, name))
+        """f(θ, p) of the design; with a gas cycle f also holds −M_gas(θ; Pc) (:mod:`swash.model.gas_load`)."""
+        return cls(coefficients(d, omega, name), GasTerm(d, name) if d.has_gas else None)
 
     def _g(self, x):
         return basis(x if isinstance(x, float) else np.asarray(x, dtype=float), 2)
@@ -74,33 +77,40 @@ class EquilibriumProblem:
             return sum(ci * gj for ci, gj in zip(c, g))
         return sum(np.asarray(c[j]) * np.asarray(g[j]) for j in range(5))
 
+    def _part(self, x, p, gi: int, order: int, slot: int):
+        value = self._combine(x, p, gi, order)
+        return value if self.gas is None else value + self.gas.jet(x, p)[slot]
+
     def f(self, x, p):
-        return self._combine(x, p, 0, 0)
+        return self._part(x, p, 0, 0, 0)
 
     def f_x(self, x, p):
-        return self._combine(x, p, 1, 0)
+        return self._part(x, p, 1, 0, 1)
 
     def f_xx(self, x, p):
-        return self._combine(x, p, 2, 0)
+        return self._part(x, p, 2, 0, 2)
 
     def f_p(self, x, p):
-        return self._combine(x, p, 0, 1)
+        return self._part(x, p, 0, 1, 3)
 
     def f_xp(self, x, p):
-        return self._combine(x, p, 1, 1)
+        return self._part(x, p, 1, 1, 4)
 
     def f_pp(self, x, p):
-        return self._combine(x, p, 0, 2)
+        return self._part(x, p, 0, 2, 5)
 
     def scale(self, x, p):
         """A magnitude of the terms of f at (x, p), for relative residual tests."""
         g = self._g(x)[0]
         c = self._poly(p, 0)
-        return sum(abs(ci * gj) for ci, gj in zip(c, g))
+        size = sum(abs(ci * gj) for ci, gj in zip(c, g))
+        return size if self.gas is None else size + abs(self.gas.jet(x, p)[0])
 
     def degenerate_parameters(self, rtol: float = 1e-12) -> list[float]:
         """The p at which f(θ, p) = 0 for every θ (all five coefficients vanish), e.g. ω = 0 without
-        spring and moment: there every angle is an equilibrium."""
+        spring and moment: there every angle is an equilibrium. A gas moment rules this out."""
+        if self.gas is not None:
+            return []
         rows = [row for row in self._rows if any(row)]
         if not rows:
             return []
@@ -118,7 +128,9 @@ class EquilibriumProblem:
         return sorted(out)
 
     def parameter_roots(self, x) -> list[float]:
-        """Real p with f(x, p) = 0 at fixed x: the closed form along an equilibrium curve."""
+        """Real p with f(x, p) = 0 at fixed x: the closed form along an equilibrium curve (without gas)."""
+        if self.gas is not None:
+            raise ValueError("no closed form with a gas moment")
         g = self._g(float(x))[0]
         c0, c1, c2 = (sum(row[i] * gj for row, gj in zip(self._rows, g)) for i in range(3))
         if c2 == 0.0:

@@ -26,6 +26,8 @@ DEFAULT_OMEGA_MAX = 1500.0 * RPM
 """The top speed of an ω sweep and of an envelope without an [operating] table."""
 THETA_BAR_SWEEP = math.radians(89.0)
 """The default θ̄ sweep, ±89°."""
+MAX_PRESSURE = 1e9
+"""The largest absolute pressure of the gas cycle [Pa] (10 kbar: beyond any compressor)."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,9 @@ SI_UNITS = {
     "moment": "N*m",
     "time": "s",
     "dimensionless": "1",
+    "pressure": "Pa",
+    "volume": "m^3",
+    "temperature": "K",
 }
 """The SI unit of each dimension, as users may write it."""
 
@@ -131,6 +136,20 @@ PARAMETERS: dict[str, Parameter] = {
            description="coefficient of restitution of the stroke stops"),
         _P("theta", "angle", "θ", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
            sweepable=False, varies=False, description="swash angle"),
+        _P("crankcase", "pressure", "Pc", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+           description="crankcase pressure behind the pistons (absolute)"),
+        _P("suction", "pressure", "Ps", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+           description="suction pressure (absolute)"),
+        _P("discharge", "pressure", "Pd", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+           description="discharge pressure (absolute)"),
+        _P("kappa", "dimensionless", "κ", "", 1.0, 1.0, 1.67, needs="gas",
+           description="polytropic exponent of compression and re-expansion (1 isothermal)"),
+        _P("clearance", "volume", "V0", "cm³", 1e6, 0.0, 1e-2, lo_open=True, needs="gas",
+           description="clearance (dead) volume of one cylinder at top dead centre"),
+        _P("evaporating", "temperature", "T_evap", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
+           sweepable=False, varies=False, description="evaporating temperature (sets the suction pressure)"),
+        _P("condensing", "temperature", "T_cond", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
+           sweepable=False, varies=False, description="condensing temperature (sets the discharge pressure)"),
     )
 }
 """Every model parameter by name: the design fields, the operating speed ``omega`` and the
@@ -138,10 +157,13 @@ swash angle ``theta`` (the state, whose windows and stops the specs give)."""
 
 SWEEPABLE = tuple(name for name, p in PARAMETERS.items() if p.sweepable)
 """What `bifurcate --param` and the `map` axes accept."""
-VARIABLE = ("mG", "rho", "r", "l", "lambda", "c", "k", "theta_bar", "mP", "moment")
+VARIABLE = ("mG", "rho", "r", "l", "lambda", "c", "k", "theta_bar", "mP", "moment",
+            "crankcase", "suction", "discharge", "kappa", "clearance")
 """The fields `tolerance` may vary; the order fixes each field's random stream (append only)."""
 DAL_PARAMETERS = tuple(name for name, p in PARAMETERS.items() if p.changes_dal)
 """The parameters Λδ depends on (eq. 12); ω, k, θ̄, M and m_P leave it unchanged."""
+GAS_FIELDS = ("suction", "discharge", "crankcase", "kappa", "clearance")
+"""The gas-cycle fields of a design (the [gas] table); ``crankcase`` may be left to a command."""
 FOLLOWER_COUNT = (3, 1000)
 """The number of cam followers n, an integer: eq. 10's MP(θ) needs n >= 3."""
 

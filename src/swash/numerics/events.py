@@ -1,6 +1,6 @@
 """Mechanical stops and a limit on component 0 of a batch: impacts, sticking, release.
 
-Crossings of a stop (or of the |q| limit) are located on the stepper's dense output by
+Crossings of a stop (or of a limit) are located on the stepper's dense output by
 multisection to below one ulp. An impact maps q' → −e q'; the row comes to rest on the
 stop instead when the acceleration at rest presses it into the stop and the next bounce
 would rise less than the position tolerance (no Zeno chatter). A resting row probes its
@@ -44,9 +44,9 @@ class Impact:
     stop: str  # "lo" or "hi"
 
 
-def _gaps(q, lo, hi, limit):
-    """Distances of q to the lo stop, the hi stop and the |q| limit (negative: beyond)."""
-    return q - lo, hi - q, limit - np.abs(q)
+def _gaps(q, lo, hi, limit_lo, limit_hi):
+    """Distances of q to the lo stop, the hi stop and the nearer limit (negative: beyond)."""
+    return q - lo, hi - q, np.minimum(q - limit_lo, limit_hi - q)
 
 
 def _nodes(left, right):
@@ -87,12 +87,19 @@ class StopEvents:
         if self.has_stops and d != 2:
             raise ValueError("stops need d == 2 (q, q_dot)")
         self.e = np.broadcast_to(np.asarray(stops.restitution, dtype=float), (m,))
-        self.limit = np.broadcast_to(np.asarray(np.inf if q_limit is None else q_limit, dtype=float), (m,))
+        if isinstance(q_limit, tuple):  # (lo, hi)
+            limit_lo, limit_hi = q_limit
+        else:  # |q| <= q_limit
+            limit_hi = np.inf if q_limit is None else q_limit
+            limit_lo = -np.asarray(limit_hi, dtype=float)
+        self.limit_lo = np.broadcast_to(np.asarray(limit_lo, dtype=float), (m,))
+        self.limit_hi = np.broadcast_to(np.asarray(limit_hi, dtype=float), (m,))
         if np.any((self.e < 0) | (self.e > 1)) or np.any(self.lo >= self.hi):
             raise ValueError("need restitution in [0, 1] and lo < hi")
         if np.any((y0[:, 0] < self.lo) | (y0[:, 0] > self.hi)):
             raise ValueError("initial states must lie between the stops")
-        self.has_events = np.isfinite(self.lo) | np.isfinite(self.hi) | np.isfinite(self.limit)
+        self.has_events = (np.isfinite(self.lo) | np.isfinite(self.hi) | np.isfinite(self.limit_lo)
+                           | np.isfinite(self.limit_hi))
         self.stuck = np.zeros(m, dtype=bool)
         self.side = np.zeros(m)  # +1 resting on lo, -1 resting on hi
         self.h_probe = np.zeros(m)  # probe interval of resting rows
@@ -103,7 +110,7 @@ class StopEvents:
     def start(self) -> None:
         """Rows that start beyond the limit end; rows at rest on a stop and pressed into it rest."""
         b, every = self.b, np.arange(len(self.lo))
-        over = np.abs(b.y[:, 0]) >= self.limit
+        over = (b.y[:, 0] >= self.limit_hi) | (b.y[:, 0] <= self.limit_lo)
         self.stop_at_limit(every[over])
         if self.has_stops:
             for side, stop in ((1.0, self.lo), (-1.0, self.hi)):
@@ -119,7 +126,7 @@ class StopEvents:
 
         def gap(rows):
             i = idx[rows]
-            bounds = self.lo[i, None], self.hi[i, None], self.limit[i, None]
+            bounds = self.lo[i, None], self.hi[i, None], self.limit_lo[i, None], self.limit_hi[i, None]
             F_rows, q_rows = Fq[:, rows, None], q_old[rows, None]
             return lambda x: np.minimum.reduce(_gaps(interpolate(F_rows, q_rows, x), *bounds))
 
@@ -135,22 +142,25 @@ class StopEvents:
     def handle(self, idx, t, y):
         """Apply the crossings located at times t (states y) of rows idx."""
         b = self.b
-        gaps = np.stack(_gaps(y[:, 0], self.lo[idx], self.hi[idx], self.limit[idx]))
+        gaps = np.stack(_gaps(y[:, 0], self.lo[idx], self.hi[idx], self.limit_lo[idx], self.limit_hi[idx]))
         kind = np.argmin(gaps[::-1], axis=0)  # 0 limit, 1 hi, 2 lo; limit first on ties
         b.t[idx], b.y[idx] = t, y
         limited = idx[kind == 0]
-        b.y[limited, 0] = np.copysign(self.limit[limited], b.y[limited, 0])
+        q = b.y[limited, 0]
+        lo, hi = self.limit_lo[limited], self.limit_hi[limited]
+        b.y[limited, 0] = np.where(q - lo < hi - q, lo, hi)
         self.stop_at_limit(limited)
         self.impact(idx[kind == 2], 1.0)
         self.impact(idx[kind == 1], -1.0)
 
     def stop_at_limit(self, idx):
-        """End rows idx, whose |q| reached the limit."""
+        """End rows idx, whose q reached a limit."""
         b = self.b
         b.running[idx] = False
         b.status[idx] = STATUS_LIMIT
         for i in idx:
-            b.message[i] = f"|q| reached q_limit = {self.limit[i]:.6g} at t = {b.t[i]:.9g}"
+            b.message[i] = (f"q reached the limit of [{self.limit_lo[i]:.6g}, {self.limit_hi[i]:.6g}] "
+                            f"at t = {b.t[i]:.9g}")
 
     def impact(self, idx, side):
         """Impacts of rows idx on the lo (side +1) or hi (side -1) stop.

@@ -67,7 +67,7 @@ def integrate_batch(
     rtol: float = 1e-8,
     atol: float | np.ndarray = 1e-10,
     stops: Stops | None = None,
-    q_limit: float | np.ndarray | None = None,
+    q_limit: float | np.ndarray | tuple | None = None,
     max_step: float = np.inf,
     progress: Callable[[float], object] | None = None,
     method: str = "dop853",
@@ -80,8 +80,8 @@ def integrate_batch(
     indices (j,) of the active rows and returns their derivatives (j, d).
     ``y0`` is (m, d); ``t_eval`` a sorted grid inside ``t_span``; ``atol`` a
     scalar or (d,).  ``stops`` (requires d == 2) adds impacts and sticking on
-    component 0; a trajectory whose |y[0]| reaches ``q_limit`` ends with
-    status 1.  ``progress(fraction)`` is called now and then. ``method="rodas"`` takes
+    component 0; a trajectory whose |y[0]| reaches ``q_limit`` (or, for a pair
+    ``(lo, hi)`` of arrays, whose y[0] leaves [lo, hi]) ends with status 1.  ``progress(fraction)`` is called now and then. ``method="rodas"`` takes
     the L-stable Rosenbrock stepper of :mod:`.rosenbrock` instead, which needs the
     Jacobians ``jac(t, y, idx=idx)`` (j, d, d) and, for a non-autonomous problem,
     ``dfdt(t, y, idx=idx)`` (j, d).

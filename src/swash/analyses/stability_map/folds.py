@@ -7,6 +7,10 @@ and f = f_θ = 0 eliminate v: v = −α/β = −α_θ/β_θ, h(θ, p) = α_θ β
 curve that :func:`swash.numerics.continuation.trace_all` traces with exact derivatives
 (jets). Where f is quadratic in both axes, v is eliminated by the resultant of f and f_θ.
 A fold of the h-curve in p is a cusp (f = f_θ = f_θθ = 0). See docs/model.md#stability-maps.
+
+With a gas cycle f also holds −M_gas(θ; Pc) (:class:`swash.model.gas_load.GasTerm`), added to
+α_0; when Pc is the eliminated axis it enters linearly, α_1 = n a r sec²θ. The other cycle
+parameters enter nonlinearly and are never eliminated.
 """
 
 from __future__ import annotations
@@ -18,8 +22,8 @@ import numpy as np
 
 from ...errors import InputError
 from ...model import Design
-from ...model.basis import basis, scaled_basis
-from ...model.parameters import theta_limit
+from ...model.basis import basis, cos3_jet, leibniz, scaled_basis
+from ...model.gas_load import NONLINEAR, GasTerm
 from ...model.polynomial import parameter_coefficients
 from ...numerics.continuation import Window, trace_all
 from ...numerics.jets import Jet
@@ -42,14 +46,24 @@ def _basis(theta, tan_terms: bool):
     return scaled_basis(theta, 3) if tan_terms else basis(theta, 3)
 
 
-def _elimination(coeffs: np.ndarray, names: tuple[str, str]) -> tuple[int, str, np.ndarray]:
+def _elimination(coeffs: np.ndarray, names: tuple[str, str], gas: bool = False) -> tuple[int, str, np.ndarray]:
     """Which axis to eliminate (0 x, 1 y), how, and the coefficients T[j, p power, v power].
 
     A linear axis first, then one that enters as q² only, else the resultant (quadratic).
     ω is always the one eliminated: β = ∂f/∂ω² = G(θ) then has no factor ω² that would make
-    h vanish on the whole line ω = 0.
+    h vanish on the whole line ω = 0. With a gas cycle the crankcase pressure comes next (it
+    enters linearly, through the gas moment alone); the other cycle parameters never are.
     """
+    if gas and "omega" not in names and "crankcase" in names:
+        qi = names.index("crankcase")
+        T = coeffs if qi == 1 else coeffs.transpose(0, 2, 1)
+        return qi, "linear", T[:, :, :2]
     order = [names.index("omega")] if "omega" in names else [1, 0]
+    if gas:
+        order = [qi for qi in order if names[qi] not in NONLINEAR]
+        if not order:
+            raise InputError(f"with [gas] a map of {names[0]} and {names[1]} has no fold curves to trace: both enter "
+                             "the gas moment nonlinearly; pair one of them with omega, k, theta_bar, moment or crankcase")
     for form in ("linear", "square"):
         for qi in order:
             T = coeffs if qi == 1 else coeffs.transpose(0, 2, 1)
@@ -71,12 +85,20 @@ class FoldSystem:
     even powers of q occur, as for ω). A ScalarProblem for the continuation: ``f`` is h.
     """
 
-    def __init__(self, coeffs: np.ndarray, x: Axis, y: Axis):
+    def __init__(self, coeffs: np.ndarray, x: Axis, y: Axis, design: Design | None = None):
         self.x, self.y = x, y
-        qi, self.form, T = _elimination(coeffs, (x.param, y.param))
+        gas = design is not None and design.has_gas
+        qi, self.form, T = _elimination(coeffs, (x.param, y.param), gas)
         self.q_is_y = qi == 1
         self.p_axis, self.q_axis = (x, y) if self.q_is_y else (y, x)
         self.tan_terms = bool(np.any(coeffs[2]))
+        self._gas = []  # (power of v, GasTerm): the gas moment's parts of α_m
+        if gas:
+            p_name, q_name = self.p_axis.param, self.q_axis.param
+            if q_name == "crankcase":
+                self._gas = [(0, GasTerm(design, p_name, crankcase=0.0)), (1, GasTerm(design, p_name, part="slope"))]
+            else:
+                self._gas = [(0, GasTerm(design, p_name))]
         self._rows = [
             [(j, float(T[j, 0, m]), float(T[j, 1, m]), float(T[j, 2, m])) for j in range(5) if np.any(T[j, :, m])]
             for m in range(T.shape[2])
@@ -90,9 +112,12 @@ class FoldSystem:
     def _parts(self, th, p):
         """Jets of α_m(θ, p) = Σ_j c_jm(p) g_j(θ) and of ∂α_m/∂θ, for each power m of v."""
         G = _basis(th, self.tan_terms)
+        gas = {m: self._gas_table(term, th, p) for m, term in self._gas}
         out = []
-        for rows in self._rows:
+        for m, rows in enumerate(self._rows):
             d = [[0.0] * 3 for _ in range(4)]
+            if m in gas:
+                d = [[gas[m][b][a] for b in range(3)] for a in range(4)]
             for j, c0, c1, c2 in rows:
                 cp = (c0 + p * (c1 + p * c2), c1 + 2.0 * p * c2, 2.0 * c2)
                 for a in range(4):
@@ -106,6 +131,17 @@ class FoldSystem:
                 Jet(d[1][0], d[2][0], d[1][1], d[3][0], d[2][1], d[1][2]),
             ))
         return out
+
+    def _gas_table(self, term: GasTerm, th, p):
+        """The gas part's derivatives D[b][a] (p-order b ≤ 2, θ-order a ≤ 3), scaled by cos³θ
+        as the basis is with followers."""
+        D = term.table(th, p, 3)
+        if self.tan_terms:
+            c3 = cos3_jet(th)
+            D = [list(leibniz(c3, tuple(row))) for row in D]
+        if isinstance(th, float) and isinstance(p, float):
+            D = [[float(v) for v in row] for row in D]
+        return D
 
     def _jets(self, th, p):
         """The jet of h at (θ, p) and the parts it was made of.
@@ -193,6 +229,7 @@ class FoldSystem:
         v = float(self.v(th, p))
         terms = [(c0 + p * (c1 + p * c2)) * v**m * g2[j]
                  for m, rows in enumerate(self._rows) for j, c0, c1, c2 in rows]
+        terms += [self._gas_table(term, float(th), float(p))[0][2] * v**m for m, term in self._gas]
         return float(sum(terms)), float(sum(abs(t) for t in terms))
 
     def is_cusp(self, th: float, p: float) -> bool:
@@ -276,9 +313,8 @@ class FoldSet:
 
 
 def fold_theta_range(d: Design) -> tuple[float, float]:
-    """The whole turn, or ±89.9° with followers (sec θ singular at ±90°), as for bifurcate."""
-    limit = theta_limit(d.has_followers)
-    return (-limit, limit)
+    """The design's range of θ (a whole turn, ±89.9° with followers, 0-89.9° with gas), as for bifurcate."""
+    return d.theta_range
 
 
 def fold_curves(d: Design, x: Axis, y: Axis, omega: float | None = None,
@@ -289,7 +325,7 @@ def fold_curves(d: Design, x: Axis, y: Axis, omega: float | None = None,
     """
     has_omega = "omega" in (x.param, y.param)
     coeffs = parameter_coefficients(d, None if has_omega else omega, (x.param, y.param))
-    system = FoldSystem(coeffs, x, y)
+    system = FoldSystem(coeffs, x, y, d)
     t_range = theta_range or fold_theta_range(d)
     pa = system.p_axis
     diagram = trace_all(system, Window(t_range[0], t_range[1], pa.lo, pa.hi),

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...model import Coefficients, Design
-from ...model.coefficients import COLUMNS, design_columns
+from ...model.coefficients import design_columns
 from ...model.dal import dal_of
 from ...model.parameters import PARAMETERS, VARIABLE, theta_limit
 from ..check import REASONS as CHECK_REASONS
@@ -83,15 +83,22 @@ def sample_columns(design: Design, variations: tuple[Variation, ...], u: dict[st
     """The design fields of ``size`` samples (SI), each an array: λ varies l = λ r at the sampled r."""
     values = {v.field: v.nominal + v.spread * u[v.field] for v in variations}
     cols = design_columns(design, values)
-    return {name: np.broadcast_to(np.asarray(cols[name], dtype=float), (size,)) for name in COLUMNS}
+    return {name: np.broadcast_to(np.asarray(cols[name], dtype=float), (size,)) for name in cols}
+
+
+GAS_DOMAINS = ("suction", "discharge", "crankcase", "kappa", "clearance")
 
 
 def physical(cols: dict) -> np.ndarray:
     """True where a sample lies in every field's physical domain, has a spring (k > 0) and rests
-    inside the model's range (|θ̄ + M/k| below 180°, 89.9° with followers)."""
+    inside the model's range (|θ̄ + M/k| below 180°, 89.9° with followers). With a gas cycle,
+    the discharge pressure stays above the suction pressure; its rest angle is the check's to find."""
     ok = cols["k"] > 0.0
-    for name in ("mG", "rho", "r", "l", "c", "k", "theta_bar", "mP", "moment"):
+    gas = "suction" in cols
+    for name in ("mG", "rho", "r", "l", "c", "k", "theta_bar", "mP", "moment") + (GAS_DOMAINS if gas else ()):
         ok = ok & PARAMETERS[name].contains(cols[name])
+    if gas:
+        return ok & (cols["discharge"] > cols["suction"])
     with np.errstate(divide="ignore", invalid="ignore"):
         rest = np.abs(cols["theta_bar"] + cols["moment"] / cols["k"])
     return ok & (rest < np.where(cols["n"] > 0, theta_limit(True), theta_limit(False)))

@@ -1,0 +1,143 @@
+"""The averaged gas moment as a load on the swash angle (docs/model.md#gas-forces).
+
+With a [gas] table the moment on θ is Fθ = M + M_gas(θ; Pc), M_gas = n a r sec²θ [P*(θ) − Pc]
+(:func:`swash.model.gas.gas_moment`), so the static moment of eq. 10 becomes
+
+    f(θ) = ω² G(θ) + k (θ − θ̄) − M − M_gas(θ; Pc).
+
+:class:`GasLoad` holds the cycle of one design or many (arrays, one design per element) for
+the vectorised analyses; :class:`GasTerm` is −M_gas of one design as a function of θ and of
+one swept parameter p, with the derivatives a continuation needs. θ-derivatives are exact
+(Taylor jets through the closed-form valve events); Pc enters linearly; the other cycle
+parameters (suction, discharge, kappa, clearance, and r, which sets the stroke) enter
+P* nonlinearly, and their p-derivatives are central differences of the exact θ-jets. The
+residuals f and f_θ stay exact, so folds located by Newton on them are exact too; the
+differences only enter Jacobians and tangents.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .design import Design
+from .gas import GasCycle, gas_moment
+
+GAS_COLUMNS = ("n", "bore", "r", "clearance", "kappa", "suction", "discharge", "crankcase")
+"""The design fields the gas moment is made of."""
+LINEAR = ("crankcase",)
+"""Swept parameters that enter M_gas linearly (exact p-derivatives)."""
+NONLINEAR = ("suction", "discharge", "kappa", "clearance", "r")
+"""Swept parameters that enter M_gas through P* (p-derivatives by central differences)."""
+STEP = 1e-4
+"""Relative step of those differences: truncation ~1e-8, rounding ~1e-12 of the derivative."""
+
+
+def cycle_of(d: Design) -> GasCycle:
+    """The gas cycle of a design with a [gas] table."""
+    if not d.has_gas:
+        raise ValueError("the design has no gas cycle")
+    return GasCycle(d.n, d.bore, d.r, d.clearance, d.kappa, d.suction, d.discharge)
+
+
+def _fit(x, theta):
+    """A per-design array (m,) as a column (m, 1) against a grid of θ (m, k)."""
+    x = np.asarray(x, dtype=float)
+    return x[:, None] if x.ndim == 1 and np.ndim(theta) == 2 else x
+
+
+@dataclass(frozen=True)
+class GasLoad:
+    """M_gas(θ; Pc) of one design or many (fields of shape (m,)): the cycle-averaged gas moment."""
+
+    n: np.ndarray
+    bore: np.ndarray
+    r: np.ndarray
+    clearance: np.ndarray
+    kappa: np.ndarray
+    suction: np.ndarray
+    discharge: np.ndarray
+    crankcase: np.ndarray
+
+    @classmethod
+    def of(cls, d: Design) -> GasLoad:
+        """The gas moment of one design with a gas cycle (fields as 0-d arrays)."""
+        if not d.has_gas or d.crankcase is None:
+            raise ValueError("the design has no gas cycle with a crankcase pressure")
+        return cls.from_columns(**{name: getattr(d, name) for name in GAS_COLUMNS})
+
+    @classmethod
+    def from_columns(cls, **cols) -> GasLoad:
+        arrays = np.broadcast_arrays(*(np.asarray(cols[name], dtype=float) for name in GAS_COLUMNS))
+        return cls(*(a.copy() for a in arrays))
+
+    def take(self, idx) -> GasLoad:
+        return GasLoad(*(getattr(self, name)[idx] for name in GAS_COLUMNS))
+
+    def cycle(self, theta=None) -> GasCycle:
+        return GasCycle(*(_fit(getattr(self, name), theta) for name in GAS_COLUMNS[:-1]))
+
+    def moment(self, theta, order: int = 0) -> np.ndarray:
+        """M_gas and its θ-derivatives, shape (order + 1, *θ.shape); θ of shape (m,) or (m, k)
+        for m designs. θ must lie in [0, 90°) (the cycle's range)."""
+        return gas_moment(theta, self.cycle(theta), _fit(self.crankcase, theta), order)
+
+
+class GasTerm:
+    """−M_gas(θ; p) of one design as a function of θ and one swept parameter p (module doc).
+
+    :meth:`table` gives D[b][a] = ∂^a/∂θ^a ∂^b/∂p^b for b ≤ 2 and a ≤ ``theta_order`` (≤ 3),
+    floats or arrays; :meth:`jet` the six (E, E_θ, E_θθ, E_p, E_θp, E_pp) an equilibrium problem
+    needs, the last float point cached (the tracer asks f, f_θ and f_p there in turn).
+    ``crankcase`` overrides the design's Pc; ``part="slope"`` gives ∂(−M_gas)/∂Pc = n a r sec²θ
+    instead (the coefficient of Pc, for eliminating it).
+    """
+
+    def __init__(self, d: Design, name: str | None, crankcase: float | None = None, part: str = "moment"):
+        self.design, self.name, self.part = d, name, part
+        self.crankcase = d.crankcase if crankcase is None else crankcase
+        if self.crankcase is None and name != "crankcase" and part == "moment":
+            raise ValueError("the design's crankcase pressure is not given")
+        depends = NONLINEAR + (LINEAR if part == "moment" else ())
+        self.kind = "none" if name not in depends else "linear" if name in LINEAR else "nonlinear"
+        self._key = None
+        self._val = None
+
+    def _theta_jet(self, x, p, order: int):
+        """The part's θ-derivatives (order + 1, ...) at parameter value p."""
+        values = {key: getattr(self.design, key) for key in GAS_COLUMNS[:-1]} | {"crankcase": self.crankcase}
+        if self.kind != "none":
+            values[self.name] = p
+        load = GasLoad(*(np.asarray(values[key], dtype=float) for key in GAS_COLUMNS))
+        if self.part == "slope":
+            from .gas import crankcase_slope
+
+            return -crankcase_slope(x, load.cycle(), order)
+        return -gas_moment(x, load.cycle(), load.crankcase, order)
+
+    def table(self, x, p, theta_order: int = 2) -> list:
+        if self.kind == "nonlinear":
+            h = STEP * np.maximum(np.abs(p), 1e-300)
+            lo, mid, hi = (self._theta_jet(x, p + s * h, theta_order) for s in (-1.0, 0.0, 1.0))
+            return [list(mid), list((hi - lo) / (2.0 * h)), list((hi - 2.0 * mid + lo) / (h * h))]
+        mid = self._theta_jet(x, p, theta_order)
+        zero = [0.0 * v for v in mid]
+        if self.kind == "linear":  # −M_gas = −n a r sec²θ (P* − Pc): ∂/∂Pc = n a r sec²θ
+            from .gas import crankcase_slope
+
+            load = GasLoad(*(np.asarray(getattr(self.design, key) if key != "crankcase" else 0.0, dtype=float)
+                             for key in GAS_COLUMNS))
+            return [list(mid), list(-crankcase_slope(x, load.cycle(), theta_order) + 0.0 * mid), zero]
+        return [list(mid), zero, zero]
+
+    def jet(self, x, p):
+        scalar = isinstance(x, float) and isinstance(p, float)
+        if scalar and self._key == (x, p):
+            return self._val
+        D = self.table(x, p, 2)
+        out = (D[0][0], D[0][1], D[0][2], D[1][0], D[1][1], D[2][0])
+        if scalar:
+            out = tuple(float(v) for v in out)
+            self._key, self._val = (x, p), out
+        return out
