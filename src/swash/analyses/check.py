@@ -24,7 +24,7 @@ import numpy as np
 
 from ..model import Coefficients, Design
 from .envelope import Envelope
-from .operating_branch import GRID, OperatingBranch, return_speeds
+from .operating_branch import OperatingBranch, return_speeds
 from .results import Source
 
 CHUNK = 2048
@@ -125,9 +125,9 @@ def _least_stiffness(b: OperatingBranch, env: Envelope, t_min, t_max, failed, st
     k = b.C.k
     w_top = np.where(failed & ~start_out, np.minimum(fail_w, env.omega_max), env.omega_max)
     t_top = np.where(failed & ~start_out, b.theta_at(w_top), t_max)
-    j_end = np.minimum(np.minimum(b.jf, b.jp), GRID - 1)
+    j_end = np.minimum(np.minimum(b.jf, b.jp), b.grid - 1)
     w2 = b.w2_grid
-    on_way = (np.arange(GRID)[None, :] <= j_end[:, None]) & (w2 >= env.omega_min**2) & (w2 <= w_top[:, None] ** 2)
+    on_way = (np.arange(b.grid)[None, :] <= j_end[:, None]) & (w2 >= env.omega_min**2) & (w2 <= w_top[:, None] ** 2)
     grid_stiff = np.where(on_way, w2 * b.G(b.th, 1) + k[:, None], np.inf)
     ends = [b.stiffness(env.omega_min, t_min), b.stiffness(w_top, t_top)]
     least = np.nanmin(np.stack([grid_stiff.min(axis=1), *[np.where(np.isnan(e), np.inf, e) for e in ends]]), axis=0)

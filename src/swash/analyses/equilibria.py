@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ..model import Design, inertia_M2, static_moment, stiffness
+from ..model import Design, inertia_M2, moment_and_stiffness, static_moment, stiffness
 from ..numerics.roots import newton_bracketed
 from .speed_profile import SpeedProfile
 
@@ -54,8 +54,15 @@ def stable_equilibria(d: Design, omega: float, window: tuple[float, float] | Non
 
 
 def _newton(d: Design, omega: float, x: float, lo: float = -math.inf, hi: float = math.inf) -> float | None:
-    """A root of the static moment near x (safeguarded inside [lo, hi])."""
-    return newton_bracketed(lambda t: static_moment(t, omega, d), lambda t: stiffness(t, omega, d), x, lo, hi,
+    """A root of the static moment near x (safeguarded inside [lo, hi]); f and f_θ from one evaluation."""
+    last: list = [None, None]
+
+    def both(t):
+        if last[0] != t:
+            last[0], last[1] = t, moment_and_stiffness(t, omega, d)
+        return last[1]
+
+    return newton_bracketed(lambda t: both(t)[0], lambda t: both(t)[1], x, lo, hi,
                             maxit=NEWTON_ITERATIONS, ftol=1e-10 * (1.0 + abs(d.k)))
 
 

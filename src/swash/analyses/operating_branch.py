@@ -10,10 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Coefficients, centrifugal_G
-from ..numerics.roots import bisect
+from ..numerics.roots import bracketed_roots
 
 GRID = 361
-"""Points of the march in θ over half a turn (0.5° apart); events are then refined by bisection."""
+"""Points of the march in θ over half a turn (0.5° apart); events are then refined by bracketing."""
+GAS_GRID = 181
+"""Points of the march with a gas cycle, over at most 89.9° (0.5° apart, as without)."""
+REST_GRID = 91
+"""Points of the scan for the rest angle with a gas cycle (1° apart)."""
 TRIVIAL_RTOL = 1e-13
 """|G(θs)| below this times the size of its terms: the branch is θ ≡ θs."""
 PROBE = 1e-6
@@ -72,18 +76,18 @@ class Load:
 
         Without gas θs = θ̄ + M/k (the callers keep it inside the model). With gas N is not
         linear: θs is the smallest angle of [0, limit) where N falls through 0 (the lowest
-        stable rest), found on a grid and bisected; NaN where there is none.
+        stable rest), found on a grid and refined; NaN where there is none.
         """
         C = self.C
         if C.gas is None:
             with np.errstate(divide="ignore", invalid="ignore"):
                 return C.theta_bar + C.M / C.k
-        th = C.lower[:, None] + np.linspace(0.0, 1.0, GRID)[None, :] * (C.limit - C.lower)[:, None]
+        th = C.lower[:, None] + np.linspace(0.0, 1.0, REST_GRID)[None, :] * (C.limit - C.lower)[:, None]
         N = self.N(th)
         j = first_true((N[:, :-1] > 0.0) & (N[:, 1:] <= 0.0))
         rows = np.arange(len(C))
-        jc = np.clip(j, 0, GRID - 2)
-        ts = bisect(self.N, th[rows, jc], th[rows, jc + 1])
+        jc = np.clip(j, 0, REST_GRID - 2)
+        ts = bracketed_roots(self.N, th[rows, jc], th[rows, jc + 1])
         return np.where(j >= 0, ts, np.nan)
 
 
@@ -97,12 +101,13 @@ class OperatingBranch(Load):
         self.trivial = np.abs(g_s) <= TRIVIAL_RTOL * (np.abs(C.A) + np.abs(C.Bd) + np.abs(C.P0))
         self.d = np.where(g_s > 0, -1.0, 1.0)  # ω² grows where (θ − θs) has the sign of −G(θs)
         self.span = np.where(self.d > 0, C.limit - self.ts, self.ts - C.lower)  # to the limit, marching
+        self.grid = GRID if C.gas is None else GAS_GRID
         self._march()
 
     def _march(self):
         """θ_j = θs + d s_j up to the model's limit; the first fold or pole on the way."""
         rows = np.arange(len(self.C))
-        th = self.ts[:, None] + self.d[:, None] * (np.linspace(0.0, 1.0, GRID)[None, :] * self.span[:, None])
+        th = self.ts[:, None] + self.d[:, None] * (np.linspace(0.0, 1.0, self.grid)[None, :] * self.span[:, None])
         G = self.G(th)
         with np.errstate(invalid="ignore", divide="ignore"):
             w2 = self.N(th) / np.where(G == 0.0, np.nan, G)
@@ -110,17 +115,17 @@ class OperatingBranch(Load):
         stop_fold = np.diff(w2, axis=1) < 0.0  # ω² stops growing: a fold within the last two intervals
         stop_pole = np.diff(np.sign(G), axis=1) != 0  # G changes sign: ω → ∞ (or 0/0 at θs)
         stop_pole[:, 0] = False
-        big = GRID + 1
+        big = self.grid + 1
         jf, jp = first_true(stop_fold), first_true(stop_pole)
         self.jf, self.jp = np.where(jf < 0, big, jf), np.where(jp < 0, big, jp)
         self.has_fold = (self.jf < self.jp) & (self.jf < big) & ~self.trivial
         self.th, self.w2_grid = th, w2
-        jf_c = np.clip(self.jf, 1, GRID - 2)
-        self.fold_t = np.where(self.has_fold, bisect(self.fold_function, th[rows, jf_c - 1], th[rows, jf_c + 1]), np.nan)
+        jf_c = np.clip(self.jf, 1, self.grid - 2)
+        self.fold_t = np.where(self.has_fold, bracketed_roots(self.fold_function, th[rows, jf_c - 1], th[rows, jf_c + 1]), np.nan)
         with np.errstate(invalid="ignore"):
             self.fold_w = np.where(self.has_fold, np.sqrt(self.w2(self.fold_t)), np.nan)
-        jp_c = np.clip(self.jp, 0, GRID - 2)  # the pole, where G changes sign between grid points
-        pole_t = bisect(self.G, th[rows, jp_c], th[rows, jp_c + 1])
+        jp_c = np.clip(self.jp, 0, self.grid - 2)  # the pole, where G changes sign between grid points
+        pole_t = bracketed_roots(self.G, th[rows, jp_c], th[rows, jp_c + 1])
         pole = self.jp < big
         self.reach_t = np.where(self.has_fold, self.fold_t, np.where(pole, pole_t, self.ts + self.d * self.span))
         self.reach_w = np.where(self.has_fold, self.fold_w, np.where(pole, np.inf, np.sqrt(np.abs(w2[rows, -1]))))
@@ -134,7 +139,7 @@ class OperatingBranch(Load):
         def fn(t):
             return np.where(t == self.ts, -target, self.w2(t) - target)
 
-        t = bisect(fn, self.ts.copy(), hi)
+        t = bracketed_roots(fn, self.ts.copy(), hi)
         return np.where(target == 0.0, self.ts, np.where(ok, t, np.nan))
 
 
@@ -152,22 +157,22 @@ def return_speeds(b: OperatingBranch, folded: np.ndarray) -> np.ndarray:
     sub = b.take(rows)
     d, t0, w = b.d[rows], b.fold_t[rows], b.fold_w[rows]
     end = np.where(d > 0, sub.C.limit, sub.C.lower)
-    t = t0[:, None] + np.linspace(0.0, 1.0, GRID)[None, 1:] * (end - t0)[:, None]
+    t = t0[:, None] + np.linspace(0.0, 1.0, b.grid)[None, 1:] * (end - t0)[:, None]
     f = (w * w)[:, None] * sub.G(t) - sub.N(t)
     j = first_true(np.sign(f[:, 1:]) != np.sign(f[:, :-1]))
     landed = j >= 0
     n = len(rows)
     r = np.arange(n)
-    t_land = t[r, np.clip(j, 0, GRID - 2)]
+    t_land = t[r, np.clip(j, 0, b.grid - 2)]
     probe = sub.w2(t_land + d * PROBE) - sub.w2(t_land)  # march from the landing root where ω² falls
     back = np.where(probe < 0, d, -d)
     stop = np.where(back == d, end, t0)
-    tt = t_land[:, None] + np.linspace(0.0, 1.0, GRID)[None, :] * (stop - t_land)[:, None]
+    tt = t_land[:, None] + np.linspace(0.0, 1.0, b.grid)[None, :] * (stop - t_land)[:, None]
     dw = np.diff(sub.w2(tt), axis=1)
     turn = first_true((dw > 0) & np.isfinite(dw))
     ok = landed & (turn >= 0)
-    jt = np.clip(turn, 1, GRID - 2)
-    tr = bisect(sub.fold_function, tt[r, jt - 1], tt[r, jt + 1])
+    jt = np.clip(turn, 1, b.grid - 2)
+    tr = bracketed_roots(sub.fold_function, tt[r, jt - 1], tt[r, jt + 1])
     wr2 = sub.w2(tr)
     good = ok & (wr2 > 0) & np.isfinite(wr2)
     out[rows[good]] = np.sqrt(wr2[good])

@@ -25,6 +25,8 @@ LIMIT_MESSAGE = (f"|θ| reached {math.degrees(FOLLOWER_THETA_LIMIT):.3g}° at t 
                  "bound, eq. 10 no longer holds")
 TURNS_MESSAGE = (f"|θ| passed {RUN_TURNS_LIMIT} turns of the plate at t = {{t:.6g}} s: the moment overwhelms the "
                  "spring, no mechanism winds that far")
+ZERO_STROKE_MESSAGE = ("θ reached 0° (zero stroke) at t = {t:.6g} s: the pistons would pass top dead centre, "
+                       "the gas cycle holds for θ >= 0 only")
 
 
 @dataclass
@@ -98,6 +100,7 @@ class Trajectory:
             "status": s.status,
             "message": s.message,
             "integrator": self.integrator,
+            "gas_moment": "averaged" if self.design.has_gas else None,
             "final_theta": s.final_theta,
             "min_theta": s.min_theta,
             "max_theta": s.max_theta,
@@ -227,7 +230,9 @@ def simulate(
         status = STATUS_WORDS[int(res.status[r])]
         message = res.message[r] if res.status[r] != 0 else ""
         if res.status[r] == 1:
-            message = (LIMIT_MESSAGE if d.has_followers else TURNS_MESSAGE).format(t=res.t_final[r])
+            at_zero = d.has_gas and res.y_final[r, 0] <= 0.0
+            message = (ZERO_STROKE_MESSAGE if at_zero else LIMIT_MESSAGE if d.has_followers
+                       else TURNS_MESSAGE).format(t=res.t_final[r])
         stop = None if stop_rows is None else (float(stop_rows.lo[r]), float(stop_rows.hi[r]))
         if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
             stop = None

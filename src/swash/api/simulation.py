@@ -107,7 +107,13 @@ def _check_starts(items, designs, angles) -> None:
         where = item.source if isinstance(item, Spec) and item.source else "design"
         limit = theta_limit(d.has_followers)
         stop = item.stop_limits() if isinstance(item, Spec) else None
+        if d.has_gas and d.crankcase is None:
+            raise InputError(f"{where}: `gas.crankcase` is needed for simulate: the crankcase pressure sets the gas "
+                             "moment on the plate; give it in the spec's [gas] table")
         for a in angles or [d.theta_bar]:
+            if d.has_gas and a < 0.0:
+                raise InputError(f"{where}: --theta0 must be >= 0 deg with [gas] (the cycle holds for 0 <= theta < 90 "
+                                 f"deg); got {math.degrees(a):g} deg")
             if d.has_followers and abs(a) >= limit:
                 raise InputError(f"{where}: --theta0 must lie within ±{math.degrees(limit):.3g} deg with followers; "
                                  f"got {math.degrees(a):g} deg")

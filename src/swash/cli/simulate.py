@@ -80,6 +80,8 @@ def command(
         show(rows, runs[0].run)
         for i in range(len(groups)):
             wrote(files, i, not no_plot)
+    if any(run.design.has_gas for run in runs) and not json_out:
+        warn("note: the gas acts as its cycle average M_gas(θ; Pc) (the per-revolution ripple is not simulated)")
     bad = [r for r in rows if r["status"] != "finished"]
     for r in bad[:3]:
         warn(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}")

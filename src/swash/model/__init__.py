@@ -35,6 +35,7 @@ _WHERE = {
     "inertia_J3": "equations",
     "inertia_M2": "equations",
     "inertia_terms": "coefficients",
+    "moment_and_stiffness": "equations",
     "moment_rows": "coefficients",
     "Parameter": "parameters",
     "parameter": "parameters",

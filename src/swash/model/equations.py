@@ -131,6 +131,17 @@ def static_moment(theta, omega, d: Design):
     return f - gas_load(theta, d)[0] if d.has_gas else f
 
 
+def moment_and_stiffness(theta, omega, d: Design):
+    """(f(θ), f_θ(θ)) of :func:`static_moment` and :func:`stiffness` from one evaluation of the gas moment."""
+    A, Bd, P0 = _terms(d)
+    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
+    f_theta = omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
+    if not d.has_gas:
+        return f, f_theta
+    gas = gas_load(theta, d, 1)
+    return f - gas[0], f_theta - gas[1]
+
+
 def stiffness(theta, omega, d: Design):
     """f_θ(θ) = ω² G'(θ) + k − M_gas'(θ): the stiffness of the linearisation about an equilibrium."""
     A, Bd, P0 = _terms(d)

@@ -309,7 +309,47 @@ def balance_pressure(theta: ArrayLike, gas: GasCycle, order: int = 1) -> Array:
     return _in_chunks(lambda th, g: _balance_pressure(th, g, order), theta, gas)
 
 
-def _balance_pressure(theta: ArrayLike, gas: GasCycle, order: int) -> Array:
+def _balance_pressure_lean(theta: ArrayLike, gas: GasCycle, order: int) -> Array:
+    """P* and dP*/dθ (order ≤ 1) by the same closed-form events and graded Gauss rule as the
+    jets of :func:`_cycle`, written out without them: the hot path of simulations and checks,
+    where a few angles are asked for at a time (the jet form costs several times more there)."""
+    _, a, r, V0, kap, Ps, Pd = _fields(gas)
+    th = np.asarray(theta, dtype=float)
+    shape = np.broadcast_shapes(th.shape, a.shape, r.shape, V0.shape, kap.shape, Ps.shape, Pd.shape)
+    swept, rho = _re_expansion_swept(V0, kap, Ps, Pd)
+    tan = np.tan(th)
+    delta = a * r * tan
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_s = np.where(delta > 0.0, swept / np.where(delta > 0.0, delta, 1.0), np.where(swept > 0.0, np.inf, 0.0))
+    flows = u_s < 2.0
+    half = np.where(flows, u_s, 0.0) / 2.0
+    gap = np.where(flows, 1.0 - half, 1.0)
+    x_s = np.where(flows, 2.0 * np.arctan2(np.sqrt(half), np.sqrt(gap)), np.pi)
+    rho_gap = rho * gap
+    x_d = np.where(flows, np.pi + 2.0 * np.arctan2(np.sqrt(np.maximum(1.0 - rho_gap, 0.0)), np.sqrt(rho_gap)), TWO_PI)
+    tau, w = _graded_rule()
+    tau = tau.reshape((-1,) + (1,) * len(shape))
+    w = w.reshape(tau.shape)
+    length_c = x_d - np.pi
+    u_e = 2.0 * np.sin(x_s * tau / 2.0) ** 2
+    u_c = 2.0 * np.sin((x_d - length_c * tau) / 2.0) ** 2
+    V_e, V_c = V0 + delta * u_e, V0 + delta * u_c
+    V_ref = np.where(flows, V0 + 2.0 * delta, V0)
+    p_e = Pd * (V_e / V0) ** -kap
+    p_c = np.where(flows, Ps, Pd) * (V_c / V_ref) ** -kap
+    constant = Ps * (np.pi - x_s + np.sin(x_s)) + Pd * (TWO_PI - x_d + np.sin(x_d))
+    out = [(x_s * np.sum(w * p_e * u_e, axis=0) + length_c * np.sum(w * p_c * u_c, axis=0) + constant) / TWO_PI]
+    if order >= 1:
+        ddelta = a * r * (1.0 + tan * tan)
+        h_e = -kap * p_e * ddelta * u_e * (u_e / V_e)
+        h_c = kap * p_c * ddelta * u_c * (np.where(flows, 2.0 / V_ref, 0.0) - u_c / V_c)
+        out.append((x_s * np.sum(w * h_e, axis=0) + length_c * np.sum(w * h_c, axis=0)) / TWO_PI)
+    return np.stack([np.broadcast_to(o, shape) for o in out])
+
+
+def _balance_pressure(theta: ArrayLike, gas: GasCycle, order: int, lean: bool = True) -> Array:
+    if order <= 1 and lean:
+        return _balance_pressure_lean(theta, gas, order)
     cy = _cycle(theta, gas, max(order - 1, 0))
     _, _, _, _, kap, Ps, Pd = cy.fields
     xs, xd = cy.x_s[0], cy.x_d[0]
@@ -373,6 +413,16 @@ def gas_moment(theta: ArrayLike, gas: GasCycle, crankcase: ArrayLike, order: int
 
     Shape (order+1, ...); raising Pc reduces the stroke (the model notes, gas section).
     """
+    if order <= 1 and np.size(theta) <= CHUNK:  # the hot path: a few angles at a time
+        n, a, r, *_ = _fields(gas)
+        nar = n * a * r
+        t = np.tan(theta)
+        sec2 = 1.0 + t * t
+        ps = _balance_pressure_lean(theta, gas, order)
+        excess = ps[0] - np.asarray(crankcase, dtype=float)
+        if order == 0:
+            return (nar * sec2 * excess)[None]
+        return np.stack(np.broadcast_arrays(nar * sec2 * excess, nar * (2.0 * t * sec2 * excess + sec2 * ps[1])))
     coefficient = -crankcase_slope(theta, gas, order)
     excess = balance_pressure(theta, gas, order)
     excess = np.concatenate([excess[:1] - np.asarray(crankcase, dtype=float), excess[1:]])

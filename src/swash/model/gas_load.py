@@ -114,7 +114,8 @@ class GasTerm:
             from .gas import crankcase_slope
 
             return -crankcase_slope(x, load.cycle(), order)
-        return -gas_moment(x, load.cycle(), load.crankcase, order)
+        with np.errstate(invalid="ignore"):  # a trial point of a continuation below θ = 0 gives NaN, rejected
+            return -gas_moment(x, load.cycle(), load.crankcase, order)
 
     def table(self, x, p, theta_order: int = 2) -> list:
         if self.kind == "nonlinear":

@@ -2,7 +2,8 @@
 
 * :func:`newton_2x2`: Newton on a 2 × 2 system (special points of curves, fold curves);
 * :func:`newton_bracketed`: scalar Newton kept inside a bracket by bisection;
-* :func:`bisect`: vectorised bisection, one root per element, for many problems at once.
+* :func:`bracketed_roots`: vectorised bracketing (Illinois with bisection), one root per element, for many
+  problems at once.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ import numpy as np
 NEWTON_MAXIT = 50
 STAGNATION = 1e-10
 """A relative step that stops shrinking below this is at roundoff level: converged."""
-BISECT_STEPS = 52
-"""Halvings of a bracket: 2⁻⁵² of its width, the resolution of a float."""
+BRACKET_STEPS = 120
+"""Most steps of :func:`bracketed_roots` (bisection alone needs about 60 to reach a few ulps)."""
+EPS = np.finfo(float).eps
 
 
 class RootError(RuntimeError):
@@ -77,18 +79,40 @@ def newton_bracketed(f: Callable[[float], float], df: Callable[[float], float], 
     return float(x) if abs(f(x)) < ftol else None
 
 
-def bisect(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
-           steps: int = BISECT_STEPS) -> np.ndarray:
-    """Elementwise roots of fn in brackets [lo, hi] with fn(lo), fn(hi) of opposite signs.
+def bracketed_roots(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
+                    max_steps: int = BRACKET_STEPS) -> np.ndarray:
+    """Elementwise roots of fn in brackets [lo, hi] with fn(lo), fn(hi) of opposite signs, vectorised.
 
-    Rows without a sign change (or with NaN values) converge to an end; callers mask them.
+    The Illinois variant of regula falsi (superlinear where fn is smooth), with a bisection
+    step wherever the bracket has not halved over the last two steps, so it is never much
+    slower than bisection and converges onto a jump of fn as onto a root. Each row stops
+    when its bracket is down to a few ulps. Rows without a sign change (or with NaN values)
+    stay where they are (the midpoint is returned); callers mask them.
     """
-    f_lo = fn(lo)
-    for _ in range(steps):
-        mid = 0.5 * (lo + hi)
-        f_mid = fn(mid)
-        left = np.sign(f_mid) == np.sign(f_lo)
-        lo = np.where(left, mid, lo)
-        f_lo = np.where(left, f_mid, f_lo)
-        hi = np.where(left, hi, mid)
-    return 0.5 * (lo + hi)
+    lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    lo, hi = lo.copy(), hi.copy()
+    with np.errstate(all="ignore"):
+        f_lo, f_hi = np.asarray(fn(lo), dtype=float) + 0.0 * lo, np.asarray(fn(hi), dtype=float) + 0.0 * lo
+        before = np.abs(hi - lo) * 4.0  # the width two steps ago (none yet: no bisection forced)
+        last = np.abs(hi - lo) * 4.0
+        side = np.zeros(lo.shape)  # +1 when lo moved last, -1 when hi did
+        bracketed = np.sign(f_lo) * np.sign(f_hi) < 0.0  # False also for NaN: those rows stay put
+        for _ in range(max_steps):
+            width = np.abs(hi - lo)
+            active = bracketed & (width > 4.0 * EPS * np.maximum(np.abs(lo), np.abs(hi))) & (f_hi != 0.0)
+            if not active.any():
+                break
+            secant = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+            mid = 0.5 * (lo + hi)
+            inside = np.isfinite(secant) & (secant > np.minimum(lo, hi)) & (secant < np.maximum(lo, hi))
+            x = np.where(inside & (width <= 0.5 * before), secant, mid)
+            fx = np.asarray(fn(x), dtype=float) + 0.0 * x
+            keep_hi = np.sign(fx) == np.sign(f_lo)  # the root lies in [x, hi]: lo moves
+            moved = np.where(keep_hi, 1.0, -1.0)
+            f_hi = np.where(keep_hi & (side == 1.0), 0.5 * f_hi, f_hi)  # Illinois: the same end stuck twice
+            f_lo = np.where(~keep_hi & (side == -1.0), 0.5 * f_lo, f_lo)
+            lo, f_lo = np.where(active & keep_hi, x, lo), np.where(active & keep_hi, fx, f_lo)
+            hi, f_hi = np.where(active & ~keep_hi, x, hi), np.where(active & ~keep_hi, fx, f_hi)
+            side = np.where(active, moved, side)
+            before, last = np.where(active, last, before), np.where(active, width, last)
+    return np.where(f_lo == 0.0, lo, np.where(f_hi == 0.0, hi, 0.5 * (lo + hi)))

@@ -83,12 +83,13 @@ def stability_map(d: Design, x: Axis, y: Axis, envelope: Envelope, *, n: int = D
     ``omega`` is the shaft speed of the fold curves when neither axis is ω; ``n`` the grid
     points per axis.
     """
+    folds = fold_curves(d, x, y, omega)  # first: it refuses axes it cannot trace before the grid is computed
     return StabilityMap(
         design=d,
         x=x,
         y=y,
         envelope=envelope,
         grid=verdict_grid(d, x, y, envelope, n),
-        folds=fold_curves(d, x, y, omega),
+        folds=folds,
         dal_one=dal_one_curves(d, x, y),
     )
