@@ -20,6 +20,7 @@ _API = {
     "check": "swash.api",
     "stability_map": "swash.api",
     "tolerance": "swash.api",
+    "cycle": "swash.api",
 }
 
 __all__ = sorted(_API)
