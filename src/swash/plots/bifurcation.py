@@ -59,7 +59,8 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str):
     ax.set_xlim(x_lo - pad, x_hi + pad)
     lo, hi = (math.degrees(t) for t in diagram.theta_range)
     margin = 0.03 * (hi - lo)  # so that branches on the window's edge (θ = ±180°) show
-    ax.set_ylim(lo - margin, hi + margin)
+    edge = 89.95 if diagram.design.has_followers else math.inf  # tan θ of the displacement axis stays finite
+    ax.set_ylim(max(lo - margin, -edge), min(hi + margin, edge))
     ax.set_xlabel(axis_label(name))
     ax.set_ylabel("swash angle θ [deg]")
     ax.grid(True, alpha=0.3)
