@@ -172,3 +172,28 @@ def speed_profile(path: Path, option: str = "--omega-profile"):
         t.insert(0, 0.0)
         rpm.insert(0, rpm[0])
     return SpeedProfile.table(t, [w * RPM for w in rpm], str(path))
+
+
+MAX_SPEEDS = 50
+"""The most speeds a --speeds list may hold (one curve each)."""
+
+
+def speeds(option: str, text: str) -> list[float]:
+    """A comma list of shaft speeds, ``600rpm,1500rpm,3000rpm`` (each with an optional unit), in rad/s.
+
+    The list is split at its commas first: the quantity parser refuses commas inside a value.
+    """
+    items = text.split(",")
+    if len(items) > MAX_SPEEDS:
+        raise InputError(f"{option}: give at most {MAX_SPEEDS} speeds; got {len(items)}")
+    values = []
+    for i, item in enumerate(items, start=1):
+        if not item.strip():
+            raise InputError(f"{option}: speed {i} of {len(items)} is empty; give a comma list such as "
+                             f"600rpm,1500rpm,3000rpm; got {text!r}")
+        value = quantity(f"{option} (speed {i})", item.strip(), "angular_speed")
+        problem = PARAMETERS["omega"].problem(value)
+        if problem is not None:
+            raise InputError(f"{option}: speed {i} ({item.strip()!r}) {problem}")
+        values.append(value)
+    return values

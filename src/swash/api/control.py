@@ -1,0 +1,86 @@
+"""`control` in the Python API: the control curve of each spec, its defaults resolved here.
+
+The envelope is resolved field by field as for :func:`swash.api.check` (options, else the
+spec's [operating] table, else 0 to 1,500 rpm and 0° to 30°; ``omega`` alone keeps the spec's
+θ window). The speeds of the curves default to five spread evenly over the envelope, both
+ends included. The spec's crankcase pressure is not needed: this analysis solves for it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..analyses.control import ControlResult, control_curve
+from ..errors import InputError
+from ..io.spec import Spec
+from ..model.parameters import FOLLOWER_THETA_LIMIT, PARAMETERS
+from . import _about, _design, _source, envelope
+
+DEFAULT_SPEEDS = 5
+"""Curves drawn when no speeds are given: evenly over the envelope's speeds, both ends included."""
+
+
+def control(specs, omega=None, theta=None, speeds=None) -> list[ControlResult]:
+    """The control curve of each spec (a spec or Design, or a list of them): a list of results.
+
+    ``omega`` and ``theta`` are ranges ("600rpm:6000rpm", "3deg:26.5deg" or pairs in SI);
+    ``speeds`` the speeds of the curves: a comma list ("600rpm,1500rpm"), or a list of values
+    (numbers in rad/s or strings with units). Every input is checked before any curve is made.
+    """
+    from dataclasses import replace
+
+    items = specs if isinstance(specs, (list, tuple)) else [specs]
+    listed = _speeds(speeds)
+    jobs = []
+    for spec in items:
+        with _about(spec):
+            d = _design(spec)
+            if not d.has_gas:
+                raise InputError("control needs a spec with a [gas] table: the control curve is the crankcase "
+                                 "pressure that balances the gas moment on the pistons")
+            env = envelope(spec, omega, theta)
+            if env.theta_max > FOLLOWER_THETA_LIMIT + 1e-12:
+                raise InputError(f"{_theta_source(spec, theta)} must end at or below "
+                                 f"{math.degrees(FOLLOWER_THETA_LIMIT):.3g} deg with [gas] (the cycle holds for "
+                                 f"0 <= theta < 90 deg); got {math.degrees(env.theta_max):.6g} deg")
+            ws = listed if listed is not None else [
+                env.omega_min + (env.omega_max - env.omega_min) * i / (DEFAULT_SPEEDS - 1) for i in range(DEFAULT_SPEEDS)]
+        jobs.append((spec, d, env, ws))
+    return [replace(control_curve(d, env, ws), source=_source(spec)) for spec, d, env, ws in jobs]
+
+
+def _theta_source(spec, theta) -> str:
+    if theta is not None:
+        return "--theta"
+    operating = spec.operating if isinstance(spec, Spec) else None
+    if operating is not None and (operating.theta_min is not None or operating.theta_max is not None):
+        return "[operating] theta_min/theta_max"
+    return "the default angles"
+
+
+def _speeds(value) -> list[float] | None:
+    """--speeds in rad/s: None, a comma list, one value, or a list of numbers or strings."""
+    if value is None:
+        return None
+    from ..io import options
+
+    if isinstance(value, str):
+        return options.speeds("--speeds", value)
+    values = list(value) if isinstance(value, (list, tuple)) else [value]
+    if not values:
+        raise InputError("--speeds must hold at least one speed")
+    if len(values) > options.MAX_SPEEDS:
+        raise InputError(f"--speeds: give at most {options.MAX_SPEEDS} speeds; got {len(values)}")
+    out = []
+    for i, v in enumerate(values, start=1):
+        if isinstance(v, str):
+            w = options.quantity(f"--speeds (speed {i})", v, "angular_speed")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"--speeds: speed {i} must be a finite number; got {v!r}")
+        else:
+            w = float(v)
+        problem = PARAMETERS["omega"].problem(w)
+        if problem is not None:
+            raise InputError(f"--speeds: speed {i} {problem}")
+        out.append(w)
+    return out
