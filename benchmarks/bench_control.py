@@ -74,19 +74,39 @@ def in_process() -> None:
           "(median of 10)")
 
 
+def si_copy(path: Path) -> None:
+    """The bundled spec in bare SI numbers: read without the unit library (pint), which loading a spec
+    with units costs every command."""
+    from swash.io.spec_files import load_spec
+
+    spec = load_spec(SPEC)
+    d, op = spec.to_design(), spec.operating
+    path.write_text(
+        f"mG = {d.mG!r}\nrho = {d.rho!r}\nr = {d.r!r}\nl = {d.l!r}\ndelta = {d.delta}\nc = {d.c!r}\nk = {d.k!r}\n"
+        f"theta_bar = {d.theta_bar!r}\n[followers]\nn = {d.n}\nmP = {d.mP!r}\nbore = {d.bore!r}\n"
+        f"[gas]\nsuction = {d.suction!r}\ndischarge = {d.discharge!r}\nkappa = {d.kappa!r}\n"
+        f"clearance = {d.clearance!r}\n[operating]\nomega_min = {op.omega_min!r}\nomega_max = {op.omega_max!r}\n"
+        f"theta_min = {op.theta_min!r}\ntheta_max = {op.theta_max!r}\n")
+
+
 def command() -> None:
     import compileall
 
     import swash as package
 
     compileall.compile_dir(Path(package.__file__).parent, quiet=1)  # as `pip install` does
+    cwd_holder = tempfile.TemporaryDirectory()
+    cwd = cwd_holder.name
+    si = Path(cwd) / "compressor_si.toml"
+    si_copy(si)
     runs = {"import swash.cli": [sys.executable, "-c", "import swash.cli"],
             "swash --version": swash("--version"),
             "swash control (CSV + PNG)": swash("control", str(SPEC), "--out", "out"),
             "swash control --no-plot": swash("control", str(SPEC), "--out", "out", "--no-plot"),
-            "swash control --json": swash("control", str(SPEC), "--json")}
+            "swash control --json": swash("control", str(SPEC), "--json"),
+            "swash control, SI spec (CSV + PNG)": swash("control", str(si), "--out", "out")}
     times = {name: [] for name in runs}
-    with tempfile.TemporaryDirectory() as cwd:
+    with cwd_holder:
         for cmd in runs.values():
             timed(cmd, cwd)  # warm the file cache
         for _ in range(PAIRS):
@@ -96,7 +116,7 @@ def command() -> None:
     for name, t in med.items():
         print(f"{name}: {t * 1e3:.0f} ms (median of {PAIRS})")
     for base in ("import swash.cli", "swash --version"):
-        for name in ("swash control (CSV + PNG)", "swash control --no-plot", "swash control --json"):
+        for name in list(runs)[2:]:
             beyond = med[name] - med[base]
             print(f"{name} beyond `{base}`: {beyond:.3f} s; goal < {COMMAND_GOAL:g} s, ratio {beyond / COMMAND_GOAL:.2f}")
 
