@@ -74,6 +74,19 @@ EXPECTED = {
     "swash tolerance configs/table1_delta0.toml --vary l=0.2mm --vary k=5% --vary mG=2% --samples 20000 --seed 1 "
     "--out out/tolerance": [r"fail: 0 of 20,000", r"nominal Λδ = 1\.2449, passes",
                             "file out/tolerance/tolerance.csv: field,nominal,spread"],
+    "swash cycle configs/compressor.toml --theta 20deg --omega 3000rpm --out out/cycle": [
+        r"balance pressure P\*\(θ\) .* 4\.00663", r"mean shaft torque .* 8\.33848", r"indicated power .* 2\.61961",
+        r"harmonic order 7 \(n\) .* 0\.9711 / 1\.048", "file out/cycle/cycle.csv: phi,pressure,volume,moment,torque"],
+    "swash control configs/compressor.toml --out out/control": [
+        r"CONTROLLABLE .* \+1001\.13", r"600 .* 8\.45572 .* 4\.96526", r"6000 .* 8\.37074 .* 5\.42585",
+        "file out/control/control.csv: omega,theta,crankcase,stable,displacement,torque"],
+    'swash control configs/compressor.toml --omega 600rpm:8000rpm --out out/control-8000 || echo "not controllable"': [
+        r"NOT CONTROLLABLE .* fold at 7001\.13 rpm \(θ = 26\.5°, Pc = 5\.59405 bar\)", r"8000 .* 23\.78°, 5\.73505",
+        "not controllable"],
+    "swash bifurcate configs/compressor.toml --param crankcase --range 3bar:15bar --omega 8000rpm --theta 0deg:60deg "
+    "--out out/pc": [r"fold .* 5\.73505 bar .* 23\.78", "file out/pc/branches.csv: branch,crankcase,theta,stable"],
+    "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
+        r"fold curves .* 1 ", "file out/compressor-map/folds.csv: curve,crankcase,omega,theta"],
 }
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from swash.errors import SpecError
 from swash.io.spec_files import load_spec, spec_from_dict
-from swash.io.units import grid, to_si
+from swash.io.units import FAST_UNITS, OFFSET_UNITS, PINT_UNITS, _fast, grid, normalise, to_si, unit_registry
 
 from support import CONFIGS
 
@@ -40,6 +40,19 @@ def problems(data: dict) -> list[str]:
 )
 def test_units_convert_to_si(text, dimension, si):
     assert to_si(text, dimension) == pytest.approx(si, rel=1e-12)
+
+
+@pytest.mark.parametrize("dimension", sorted(FAST_UNITS))
+def test_the_common_units_read_without_pint_as_pint_reads_them(dimension):
+    ureg = unit_registry()
+    for unit in list(FAST_UNITS[dimension]) + list(OFFSET_UNITS.get(dimension, {})):
+        for x in (1.0, 35.0, 0.5, 1.5e-4, 3000.0, -20.0):
+            text = normalise(f"{x} {unit}")
+            q = ureg.Quantity(text)
+            if dimension == "angular_speed" and unit == "Hz":  # a bare frequency: revolutions per second
+                q = q * ureg.Quantity(1.0, "turn")
+            assert _fast(text, dimension) == pytest.approx(float(q.to(PINT_UNITS[dimension]).magnitude), rel=4e-16)
+    assert _fast("3 bar", "length") is None and _fast("3 furlong", "length") is None  # pint reads, or refuses, those
 
 
 def test_bundled_configs_agree():

@@ -21,6 +21,7 @@ _API = {
     "stability_map": "swash.api",
     "tolerance": "swash.api",
     "cycle": "swash.api",
+    "control": "swash.api",
 }
 
 __all__ = sorted(_API)

@@ -23,10 +23,11 @@ from ..io.spec import Spec
 from ..io.spec_files import load_spec
 from ..model import Design
 from ..model.parameters import PARAMETERS, SWEEPABLE, default_range, theta_limit
-from .cycle import cycle  # noqa: E402 - the module and its function share a name: bind the function
+from .control import control  # the modules and their functions share names: bind the functions
+from .cycle import cycle
 
-__all__ = ["bifurcate", "check", "convert", "cycle", "dal", "envelope", "load_spec", "simulate", "stability_map",
-           "tolerance"]
+__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "simulate",
+           "stability_map", "tolerance"]
 
 NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows the branch the bias spring sets; got k = {k:g}"
 

@@ -9,12 +9,16 @@ ends included. The spec's crankcase pressure is not needed: this analysis solves
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from ..analyses.control import ControlResult, control_curve
 from ..errors import InputError
 from ..io.spec import Spec
 from ..model.parameters import FOLLOWER_THETA_LIMIT, PARAMETERS
-from . import _about, _design, _source, envelope
+
+if TYPE_CHECKING:
+    from ..analyses.control import ControlResult
+# The package's helpers and the analysis are imported inside the functions: `swash.api` binds
+# this module's function at its top, before its helpers exist, and other commands do not load it.
 
 DEFAULT_SPEEDS = 5
 """Curves drawn when no speeds are given: evenly over the envelope's speeds, both ends included."""
@@ -28,6 +32,9 @@ def control(specs, omega=None, theta=None, speeds=None) -> list[ControlResult]:
     (numbers in rad/s or strings with units). Every input is checked before any curve is made.
     """
     from dataclasses import replace
+
+    from ..analyses.control import control_curve
+    from . import _about, _design, _source, envelope
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     listed = _speeds(speeds)

@@ -12,7 +12,8 @@ One parser for every value a user writes. Its rules:
   "3000 1/min", "3000 min^-1", "3000 rpm" and "3000 rev/min" are all 3000 rpm. A speed
   with an angle in its unit ("100 rad/s", "20 deg/s") is taken as written.
 
-pint is imported only when a string holds a unit, so SI-only specs start fast.
+pint is imported only for a unit beyond the most common ones (:data:`FAST_UNITS`), so most
+specs start fast.
 """
 
 from __future__ import annotations
@@ -115,7 +116,42 @@ def _to_si(value: object, dimension: str) -> float:
     return _with_unit(text, dimension)
 
 
+FAST_UNITS = {
+    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6},
+    "mass": {"kg": 1.0, "g": 1e-3},
+    "inertia": {"kg*m**2": 1.0, "g*cm**2": 1e-7, "kg*mm**2": 1e-6},
+    "angle": {"rad": 1.0, "deg": math.pi / 180.0, "°": math.pi / 180.0},
+    "angular_speed": {"rad/s": 1.0, "rpm": math.pi / 30.0, "Hz": 2.0 * math.pi},
+    "stiffness": {"N*m/rad": 1.0},
+    "damping": {"N*m*s/rad": 1.0},
+    "moment": {"N*m": 1.0},
+    "time": {"s": 1.0, "ms": 1e-3},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2},
+    "volume": {"m**3": 1.0, "cm**3": 1e-6, "cc": 1e-6, "mm**3": 1e-9},
+    "temperature": {"K": 1.0},
+}
+"""The most common units, read without pint (whose import and registry cost about 0.4 s of a
+start): the factor to SI of each, as pint has it (a test compares every one with pint)."""
+OFFSET_UNITS = {"temperature": {"degC": 273.15}}
+"""Units with an offset to SI: the kelvin of 0 in the unit."""
+
+
+def _fast(text: str, dimension: str) -> float | None:
+    """The SI value of "number unit" when the unit is one of :data:`FAST_UNITS`, else None."""
+    match = WITH_UNIT.fullmatch(text)
+    number = text[: match.start("unit")].strip()
+    unit = re.sub(r"\s+", "", match["unit"]).replace("^", "**")
+    factor = FAST_UNITS.get(dimension, {}).get(unit)
+    if factor is not None:
+        return float(number) * factor
+    offset = OFFSET_UNITS.get(dimension, {}).get(unit)
+    return None if offset is None else float(number) + offset
+
+
 def _with_unit(text: str, dimension: str) -> float:
+    fast = _fast(text, dimension)
+    if fast is not None:
+        return fast
     ureg = unit_registry()
     try:
         q = ureg.Quantity(text)
