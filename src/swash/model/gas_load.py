@@ -78,6 +78,13 @@ class GasLoad:
     def cycle(self, theta=None) -> GasCycle:
         return GasCycle(*(_fit(getattr(self, name), theta) for name in GAS_COLUMNS[:-1]))
 
+    def instant(self, phi, theta):
+        """Fθ(φ, θ) and T(φ, θ) of all cylinders and their θ-derivatives at fixed φ
+        (:func:`swash.model.gas_ripple.instantaneous`): the forcing over one revolution."""
+        from .gas_ripple import instantaneous
+
+        return instantaneous(phi, theta, self.cycle(theta), _fit(self.crankcase, theta))
+
     def moment(self, theta, order: int = 0) -> np.ndarray:
         """M_gas and its θ-derivatives, shape (order + 1, *θ.shape); θ of shape (m,) or (m, k)
         for m designs. θ must lie in [0, 90°) (the cycle's range)."""

@@ -26,28 +26,12 @@ MAX_STEPS = 100_000
 SAMPLES = 8  # dense-output samples per step when bracketing extrema
 
 
-def _coefficients_module():
-    """scipy's DOP853 tableau, loaded from its file: importing scipy.integrate costs 0.4 s."""
-    import importlib.util
-    import os
-
-    spec = importlib.util.find_spec("scipy")
-    for root in spec.submodule_search_locations if spec else ():
-        path = os.path.join(root, "integrate", "_ivp", "dop853_coefficients.py")
-        if os.path.isfile(path):
-            file_spec = importlib.util.spec_from_file_location("_dop853_coefficients", path)
-            module = importlib.util.module_from_spec(file_spec)
-            file_spec.loader.exec_module(module)
-            return module
-    from scipy.integrate._ivp import dop853_coefficients
-
-    return dop853_coefficients
-
-
 @lru_cache(maxsize=1)
 def _tableau():
     """DOP853 coefficients as sparse (index, value) rows of Python floats."""
-    c = _coefficients_module()
+    from .dop853 import scipy_tableau
+
+    c = scipy_tableau()
 
     def sparse(row):
         return [(j, float(v)) for j, v in enumerate(row) if v != 0.0]
