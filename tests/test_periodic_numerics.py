@@ -382,3 +382,85 @@ def test_neimark_sacker_where_the_damping_changes_sign():
     assert np.abs(ns.multipliers) == pytest.approx([1.0, 1.0], rel=0, abs=1e-12)
     off = np.abs(branch.param) > 1e-12  # the sum of the steps passes c = 0 within roundoff
     assert np.all(branch.stable[off] == (branch.param[off] > 0))
+
+
+# -- kinks that move with the state: switch functions --------------------------------------
+
+
+BILINEAR = {"c": 0.2, "k2": 3.0, "a": 0.4, "F": 1.2, "w": 1.1}
+
+
+def bilinear(switched=True, c=BILINEAR["c"], k2=BILINEAR["k2"], a=BILINEAR["a"], F=BILINEAR["F"],
+             w=BILINEAR["w"]):
+    """x'' + c x' + x + k2 max(0, x - a) = F cos(w t): a spring that stiffens at x = a (f has a
+    kink there and J a jump, where the orbit happens to be: a switch g = x - a)."""
+
+    def fun(t, y):
+        x, v = y
+        return v, F * math.cos(w * t) - c * v - x - k2 * max(0.0, x - a)
+
+    def jac(t, y):
+        return (0.0, 1.0), (-1.0 - (k2 if y[0] > a else 0.0), -c)
+
+    return PeriodicProblem(fun, jac, 2 * math.pi / w, switches=(lambda t, y: (y[0] - a,)) if switched else None)
+
+
+def reference_switched(y0, t_end, c=BILINEAR["c"], k2=BILINEAR["k2"], a=BILINEAR["a"], F=BILINEAR["F"],
+                       w=BILINEAR["w"], rtol=1e-13):
+    """solve_ivp DOP853 of y and Phi on one branch of the spring at a time, switched at the crossings
+    of x = a (terminal events): y(t_end), Phi(t_end) and the crossing times."""
+
+    def rhs(t, z, stiff):
+        k = 1.0 + (k2 if stiff else 0.0)
+        J = np.array([[0.0, 1.0], [-k, -c]])
+        force = F * math.cos(w * t) - c * z[1] - z[0] - (k2 * (z[0] - a) if stiff else 0.0)
+        return np.concatenate([[z[1], force], (J @ z[2:6].reshape(2, 2)).ravel()])
+
+    def up(t, z, stiff):
+        return z[0] - a
+
+    def down(t, z, stiff):
+        return z[0] - a
+
+    up.terminal = down.terminal = True
+    up.direction, down.direction = 1.0, -1.0  # the crossing the current branch ends with
+    t, z, stiff, crossings = 0.0, np.concatenate([y0, np.eye(2).ravel()]), y0[0] > a, []
+    while t < t_end:
+        r = solve_ivp(rhs, (t, t_end), z, method="DOP853", rtol=rtol, atol=1e-15, events=down if stiff else up,
+                      args=(stiff,))
+        t, z = r.t[-1], r.y[:, -1]
+        if r.status == 1:
+            crossings.append(t)
+            stiff = not stiff
+    return z, crossings
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-9, 1e-12])
+def test_switches_place_steps_on_kinks_that_move_with_the_state(rtol):
+    problem = bilinear()
+    y0 = [0.9, 0.0]
+    T = 2 * problem.period
+    z, crossings = reference_switched(y0, T)
+    assert len(crossings) == 4  # it leaves the stiff side, and enters and leaves it twice more
+    flow = integrate_variational(problem.fun, problem.jac, (0.0, T), y0, rtol=rtol, atol=rtol,
+                                 switches=problem.switches)
+    blind = integrate_variational(problem.fun, problem.jac, (0.0, T), y0, rtol=rtol, atol=rtol)
+    for t_c in crossings:  # a step ends just short of each crossing
+        assert np.min(np.abs(flow.t - t_c)) < 1e-9 * T + 10 * rtol * T
+    assert np.max(np.abs(flow.y - z[:2])) < 20 * rtol
+    assert np.max(np.abs(flow.monodromy.ravel() - z[2:6])) < 20 * rtol * (1 + np.max(np.abs(z[2:6])))
+    assert blind.nfev > 1.5 * flow.nfev  # stepping blindly across the jumps of J costs more
+    assert np.max(np.abs(blind.y - z[:2])) + np.max(np.abs(blind.monodromy.ravel() - z[2:6])) > \
+        np.max(np.abs(flow.y - z[:2])) + np.max(np.abs(flow.monodromy.ravel() - z[2:6]))
+
+
+def test_orbit_with_switches_is_that_of_the_blind_integration():
+    """Same orbit and multipliers, fewer evaluations: the switches change how, not what."""
+    fast, slow = periodic_orbit(bilinear(), [0.9, 0.0]), periodic_orbit(bilinear(False), [0.9, 0.0])
+    assert fast.converged and slow.converged
+    assert fast.y0 == pytest.approx(slow.y0, rel=0, abs=1e-11)
+    assert np.sort_complex(fast.multipliers) == pytest.approx(np.sort_complex(slow.multipliers), rel=0, abs=1e-9)
+    assert np.linalg.det(fast.monodromy) == pytest.approx(math.exp(fast.trace_integral), rel=1e-12)
+    assert fast.nfev < slow.nfev
+    z, _ = reference_switched(fast.y0, fast.period)
+    assert z[:2] == pytest.approx(fast.y0, rel=0, abs=1e-10)

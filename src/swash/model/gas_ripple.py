@@ -12,6 +12,7 @@ and T not at all. Valid for 0 ≤ θ < π/2; conventions and the cycle itself ar
 API:
 
 - ``instantaneous(phi, theta, gas, crankcase) -> InstantLoad``: Fθ, T, ∂Fθ/∂θ, ∂T/∂θ at fixed φ
+- ``scalar_load(gas, crankcase)``: the same at one (φ, θ) in plain floats, for ODE right-hand sides
 - ``kink_angles(theta, gas) -> KinkAngles``: φ of TDC, BDC and valve openings of every cylinder
 - ``harmonics(theta, gas, crankcase, orders) -> Harmonics``: exact Fourier amplitudes and phases
 - ``extrema(theta, gas, crankcase) -> GasExtrema``: exact min and max over a revolution
@@ -139,38 +140,90 @@ def _gas_values(gas: GasCycle) -> tuple:
 
 def _instantaneous_scalar(phi: float, theta: float, gas: GasCycle, crankcase: float) -> InstantLoad:
     """The same sums as :func:`instantaneous` in plain floats (tens of µs instead of ~100)."""
+    return _scalar_sums(phi, theta, *_scalar_constants(gas, crankcase))
+
+
+def _scalar_constants(gas: GasCycle, crankcase: float) -> tuple:
+    """(a r, V0, κ, Ps, Pd, V4 − V0, Pc, the α_i) of one design as Python floats."""
     n, d, r, V0, kap, Ps, Pd = (float(v) for v in _gas_values(gas))
-    ar = math.pi * d * d / 4.0 * r
+    swept = V0 * math.expm1(math.log(Pd / Ps) / kap)  # V4 − V0; the flow test of ``gas``
+    alphas = tuple(TWO_PI * i / n for i in range(int(n)))
+    return math.pi * d * d / 4.0 * r, V0, kap, Ps, Pd, swept, float(crankcase), alphas
+
+
+def _scalar_sums(phi: float, theta: float, ar: float, V0: float, kap: float, Ps: float, Pd: float,
+                 swept: float, crankcase: float, alphas: tuple) -> InstantLoad:
     tan = math.tan(theta)
     sec2 = 1.0 + tan * tan
     delta, ddelta = ar * tan, ar * sec2
     V1 = V0 + 2.0 * delta
-    swept = V0 * math.expm1(math.log(Pd / Ps) / kap)  # V4 − V0; the flow test of ``gas``
     flows = swept / delta < 2.0 if delta > 0.0 else swept == 0.0
     p_b = Ps if flows else Pd * (V0 / V1) ** kap
+    rate = 2.0 / V1 if flows else 0.0  # d ln V1/dθ over ddelta, on the compression polytrope
     along_u = along_cos = theta_u = theta_cos = 0.0
-    for i in range(int(n)):
-        x = (phi - TWO_PI * i / n + math.pi / 2.0) % TWO_PI
-        s = math.sin(x / 2.0)
+    sin, half_pi = math.sin, math.pi / 2.0
+    for alpha in alphas:
+        x = (phi - alpha + half_pi) % TWO_PI
+        s = sin(x / 2.0)
         u = 2.0 * s * s
         V = V0 + delta * u
-        growing = x <= math.pi
-        p_poly = Pd * (V0 / V) ** kap if growing else p_b * (V1 / V) ** kap
-        p = min(max(p_poly, Ps), Pd)
-        p_theta = 0.0
-        if Ps < p_poly < Pd:
-            p_theta = kap * p_poly * ddelta * ((0.0 if growing or not flows else 2.0 / V1) - u / V)
-        cos_psi = math.sin(x)
+        if x <= math.pi:  # the volume grows: re-expansion from Pd
+            p, ref = Pd * (V0 / V) ** kap, 0.0
+        else:
+            p, ref = p_b * (V1 / V) ** kap, rate
+        cos_psi = sin(x)
+        if Ps < p < Pd:  # on a polytrope: p moves with θ at fixed φ
+            p_theta = kap * p * ddelta * (ref - u / V)
+            theta_u += p_theta * u
+            theta_cos += p_theta * cos_psi
+        elif p <= Ps:
+            p = Ps
+        else:
+            p = Pd
         along_u += (p - crankcase) * u
         along_cos += (p - crankcase) * cos_psi
-        theta_u += p_theta * u
-        theta_cos += p_theta * cos_psi
     return InstantLoad(
         moment=ar * sec2 * along_u,
         torque=-ar * tan * along_cos,
         moment_theta=ar * sec2 * (2.0 * tan * along_u + theta_u),
         torque_theta=-ar * (sec2 * along_cos + tan * theta_cos),
     )
+
+
+class ScalarLoad:
+    """The load of one design at one (φ, θ) in plain floats, for ODE right-hand sides.
+
+    Calling it gives the same sums as the scalar path of :func:`instantaneous`, with the design's
+    constants converted once and no dispatch on the inputs' types (about 6 µs a call instead of
+    16 for 7 pistons). :meth:`valve_angles` gives where the valves open at θ, the kinks of the
+    load that move with θ.
+    """
+
+    def __init__(self, gas: GasCycle, crankcase: float):
+        if not all(np.ndim(v) == 0 for v in (crankcase, *_gas_values(gas))):
+            raise ValueError("ScalarLoad needs one design: every field of the cycle and the crankcase pressure scalar")
+        self._constants = _scalar_constants(gas, crankcase)
+        _, _, kap, Ps, Pd, _, _, _ = self._constants
+        self._rho = math.exp(-math.log(Pd / Ps) / kap)  # V0/V4 = V2/V1 when gas flows
+
+    def __call__(self, phi: float, theta: float) -> InstantLoad:
+        return _scalar_sums(phi, theta, *self._constants)
+
+    def valve_angles(self, theta: float) -> tuple[float, float] | None:
+        """(x_s, x_d): the angles past TDC (x = ψ + π/2) at which suction and discharge open at θ,
+        the closed forms of :func:`swash.model.gas.valve_events`; None when no gas flows."""
+        ar, _, _, _, _, swept, _, _ = self._constants
+        delta = ar * math.tan(theta)
+        if not delta > 0.0 or not swept / delta < 2.0:  # the flow test of :func:`_scalar_sums`
+            return None
+        half = swept / delta / 2.0
+        x_d = math.pi + 2.0 * math.asin(math.sqrt(min(max(1.0 - self._rho * (1.0 - half), 0.0), 1.0)))
+        return 2.0 * math.asin(math.sqrt(half)), x_d
+
+
+def scalar_load(gas: GasCycle, crankcase: float) -> ScalarLoad:
+    """``load(phi, theta) -> InstantLoad`` of one design in plain floats (:class:`ScalarLoad`)."""
+    return ScalarLoad(gas, crankcase)
 
 
 @dataclass(frozen=True)

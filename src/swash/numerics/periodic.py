@@ -35,7 +35,7 @@ DP_MIN_FRAC = 1e-9  # default dp_min
 GROW, SHRINK = 1.5, 0.5  # step factors after an easy / a failed step
 CONT_MAXITER = 6  # Newton iterations per continuation step (fails fast)
 EASY, HARD = 2, 5  # grow dp after at most EASY iterations, shrink after HARD
-JUMP = 1.0  # reject a point farther from its prediction than JUMP * predicted step
+JUMP = 1.0  # reject a point farther from its prediction than JUMP * the predicted or last step
 LOCATE_TOL = 1e-12  # special points: relative change of the parameter
 LOCATE_MAXIT = 40
 FD_STEP = 1e-7  # relative step of the difference quotient in the parameter
@@ -48,7 +48,8 @@ _FOLD = ("fold of periodic orbits at p = {!r}: the branch turns back, "
 
 @dataclass(frozen=True)
 class PeriodicProblem:
-    """y' = fun(t, y) with Jacobian jac(t, y) and period T; f has kinks in t at breakpoints.
+    """y' = fun(t, y) with Jacobian jac(t, y) and period T; f has kinks in t at breakpoints,
+    and kinks (or J jumps) that move with y at the zeros of ``switches(t, y)`` (optional).
 
     fun and jac are called as by :func:`~swash.numerics.variational.integrate_variational`
     (jac right after fun at the same t and y, so it may reuse fun's work).
@@ -58,6 +59,7 @@ class PeriodicProblem:
     jac: Callable
     period: float
     breakpoints: Sequence[float] = ()
+    switches: Callable | None = None
 
     def __post_init__(self):
         if not (math.isfinite(self.period) and self.period > 0):
@@ -143,7 +145,8 @@ def _shoot(problem, y0, rtol, atol, tol, scale, maxiter, fail_fast=False,
     for it in range(1, maxiter + 1):
         flow = integrate_variational(problem.fun, problem.jac, (0.0, problem.period), y,
                                      breakpoints=problem.breakpoints, rtol=tol_k,
-                                     atol=np.asarray(atol) * (tol_k / rtol), first_step=h)
+                                     atol=np.asarray(atol) * (tol_k / rtol), first_step=h,
+                                     switches=problem.switches)
         nfev += flow.nfev
         if not flow.success:
             return _orbit(problem, False, it, res, f"integration failed: {flow.message}", y,
@@ -304,7 +307,8 @@ def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
             prob = sw.build(q)
             flows.append(integrate_variational(
                 prob.fun, prob.jac, (0.0, prob.period), y, breakpoints=prob.breakpoints,
-                rtol=sw.rtol, atol=sw.atol, first_step=sw.h, variational=variational))
+                rtol=sw.rtol, atol=sw.atol, first_step=sw.h, variational=variational,
+                switches=prob.switches))
             sw.nfev += flows[-1].nfev
         if not (flows[0].success and flows[1].success):
             return None
@@ -400,7 +404,10 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
         new = sw.shoot(p_new, pred, error and error[0] * ((p_new - p) / error[1]) ** 2)
         g = crossing_functions(o.monodromy)
         g_new = new.converged and crossing_functions(new.monodromy)
-        jump = len(ps) > 1 and sw.dist(new.y0, pred) > JUMP * sw.dist(pred, o.y0) + tol
+        # another orbit: farther from its prediction than the predicted or the last step is long (the
+        # last step too, since near an extremum of a component the secant's step there is mostly error)
+        jump = len(ps) > 1 and sw.dist(new.y0, pred) > JUMP * max(
+            sw.dist(pred, o.y0), sw.dist(o.y0, orbits[-2].y0)) + tol
         if not (g_new and not jump and (g_new["fold"] > 0) == (g["fold"] > 0)):
             dp *= SHRINK
             if dp >= dp_min:

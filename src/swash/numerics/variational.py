@@ -1,7 +1,8 @@
 """DOP853 for a small system y' = f(t, y) together with its variational equations.
 
 Integrates Phi' = J(t, y) Phi (Phi(t0) = I) and the integrals of tr J, y and Phi,
-landing exactly on given breakpoints, where f may have kinks in t. The stepping is
+landing exactly on given breakpoints, where f may have kinks in t, and just past the zeros
+of given switch functions of (t, y), where f has kinks or J jumps that move with y. The stepping is
 plain Python float arithmetic, unrolled: for d = 2 it costs about 2.5 µs per call
 of f and J, half of what scipy's ``solve_ivp`` spends on the same system.
 The coefficients are scipy's (Hairer's DOP853 with its 7th-order dense output).
@@ -24,6 +25,9 @@ ERROR_EXPONENT = -1.0 / 8.0
 MIN_RTOL = 100 * 2.220446049250313e-16  # scipy's floor on rtol
 MAX_STEPS = 100_000
 SAMPLES = 8  # dense-output samples per step when bracketing extrema
+SWITCH_MAXIT = 60  # regula falsi steps that place a step's end on a switch
+SWITCH_EXTEND = 0.05  # a switch is located on a step's dense output at most this far past its end
+SWITCH_MARGIN = 1e-11  # steps end this fraction of a step short of a switch, and go on past it
 
 
 @lru_cache(maxsize=1)
@@ -101,6 +105,7 @@ class Flow:
     nrejected: int
     first_step: float | None
     last_step: float | None  # the step proposed at t_end (at most the largest one taken)
+    switch_times: tuple = ()  # where a switch changed sign (to the margin of the step ends there)
     _steps: list = field(default_factory=list, repr=False)
     _rhs: Callable | None = field(default=None, repr=False)
     _dense: tuple | None = field(default=None, repr=False)
@@ -157,29 +162,52 @@ class Flow:
         if self._dense is None:
             if not (self.success and self._rhs):
                 raise ValueError(f"no dense output: the integration failed ({self.message})")
-            tab, rhs = _tableau(), self._rhs
-            n, m = tab["n"], len(self._steps[0][2])
-            F = []
-            for t, h, z, z_new, K in self._steps:
-                K = [k[:m] for k in K]
-                for s in range(n + 1, len(tab["a"])):
-                    K.append(rhs(t + tab["c"][s] * h, _combine(tab["a"][s], K, h, z))[:m])
-                dz = [b - a for a, b in zip(z, z_new)]
-                rows = [dz, [h * f - u for f, u in zip(K[0], dz)],
-                        [2 * u - h * (f + g) for u, f, g in zip(dz, K[0], K[n])]]
-                F.append(rows + [_combine(r, K, h, [0.0] * m) for r in tab["d"]])
+            m = len(self._steps[0][2])
+            F = [_dense_rows(self._rhs, t, h, z, z_new, K, m) for t, h, z, z_new, K in self._steps]
             t_old, hs, z_old = (np.array(v) for v in list(zip(*self._steps))[:3])
             self._dense = (t_old, hs, z_old, np.transpose(np.array(F), (1, 0, 2)))
         return self._dense
 
 
+def _dense_rows(rhs, t, h, z, z_new, K, m) -> list:
+    """The rows F of scipy's DOP853 dense output of one step on its first m components (3 more calls)."""
+    tab = _tableau()
+    n = tab["n"]
+    K = [k[:m] for k in K]
+    for s in range(n + 1, len(tab["a"])):
+        K.append(rhs(t + tab["c"][s] * h, _combine(tab["a"][s], K, h, z[:m]))[:m])
+    dz = [b - a for a, b in zip(z[:m], z_new[:m])]
+    rows = [dz, [h * f - u for f, u in zip(K[0], dz)], [2 * u - h * (f + g) for u, f, g in zip(dz, K[0], K[n])]]
+    return rows + [_combine(r, K, h, [0.0] * m) for r in tab["d"]]
+
+
+def _dense_value(Z, F, x: float, count: int) -> list:
+    """The first ``count`` components of the dense polynomial (Z, F) of one step at x (plain floats)."""
+    v = [0.0] * count
+    for k, Fk in enumerate(F[::-1]):  # scipy's nested form in x and 1 - x
+        w = x if k % 2 == 0 else 1.0 - x
+        v = [(a + b) * w for a, b in zip(v, Fk)]
+    return [zc + a for zc, a in zip(Z, v)]
+
+
+@lru_cache(maxsize=4)
+def _power_basis(rows: int) -> np.ndarray:
+    """B with sum_k F_k B[k] = the power-basis coefficients in x of the dense polynomial of F."""
+    P = np.polynomial.polynomial
+    B = np.zeros((rows, rows + 1))
+    for i in range(rows):
+        p = np.zeros(1)
+        for k in range(rows):  # F[::-1][k] is row rows - 1 - k
+            p = P.polymul(P.polyadd(p, [1.0 if rows - 1 - k == i else 0.0]), [0.0, 1.0] if k % 2 == 0 else [1.0, -1.0])
+        B[i, :len(p)] = p
+    return B
+
+
 def _critical_points(F):
     """x in [0, 1] where the derivative of the dense polynomial with coefficients F vanishes."""
     P = np.polynomial.polynomial
-    p = np.zeros(1)
-    for k, Fk in enumerate(F[::-1]):  # to the power basis in x
-        p = P.polymul(P.polyadd(p, [Fk]), [0.0, 1.0] if k % 2 == 0 else [1.0, -1.0])
-    roots = P.polyroots(P.polyder(p))  # nearly real ones too: an extra candidate is harmless
+    p = np.asarray(F, dtype=float) @ _power_basis(len(F))
+    roots = P.polyroots(P.polyder(np.trim_zeros(p, "b") if np.any(p) else p))  # nearly real ones: harmless
     return roots.real[(np.abs(roots.imag) < 1e-6) & (roots.real >= 0) & (roots.real <= 1)]
 
 
@@ -237,16 +265,80 @@ def _error_norm(e5, e3, h, z, z_new, d, rtol, atol):
     return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * len(e5))
 
 
+def _locate_switch(step, rhs, switches, t, h, z, d, m, k0, g, g_trial, rtol):
+    """Where the step from t to t + h first crosses a switch (``g_trial`` at t + h crosses one).
+
+    Illinois regula falsi on the step length s for g_j(t + s, y(t + s; s)), each value from one
+    step of length s (continuous in s, smooth before the zero), until the bracket (lo, hi] is
+    narrow beside lo; then on the dense output of the step to lo, extended past its end by at most
+    SWITCH_EXTEND of it (no more steps), to a bracket below rtol * h. A switch crossed earlier is
+    located next. Returns (lo, width, rhs evaluations): the zero lies in (t + lo, t + lo + width].
+    """
+    n_stages, evals = _tableau()["n"], 0
+    tol = max(rtol * h, 4 * math.ulp(max(abs(t), abs(t + h))))
+    end, g_end, lo, hi = h, g_trial, 0.0, h
+    while True:
+        crossed = [j for j, (a, b) in enumerate(zip(g, g_end)) if (a > 0) != (b > 0)]
+        if not crossed:
+            return lo, hi - lo, evals
+        j = min(crossed, key=lambda i: g[i] / (g[i] - g_end[i]))  # the first by a linear guess
+        lo, hi, f_lo, f_hi, g_lo, side, at_lo = 0.0, end, g[j], g_end[j], g, 0, None
+
+        def value(s, j=j):
+            nonlocal evals
+            if at_lo is not None and s > lo:  # on the dense output of the step to lo, past its end
+                y = _dense_value(at_lo[0], at_lo[1], s / lo, d)
+            else:
+                y = step(rhs, t, s, z, z[:m], k0, t + s)[1][:d]
+                evals += n_stages
+            return [float(v) for v in switches(t + s, y)]
+
+        for _ in range(SWITCH_MAXIT):
+            if hi - lo <= tol:
+                break
+            s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            s = min(max(s, lo + 0.01 * (hi - lo)), hi - 0.01 * (hi - lo))  # stay well inside
+            g_s = value(s)
+            if (g_s[j] > 0) == (g[j] > 0):
+                lo, f_lo, g_lo, f_hi, side = s, g_s[j], g_s, f_hi * 0.5 if side == -1 else f_hi, -1
+                if at_lo is None and hi - lo <= SWITCH_EXTEND * lo:  # from now on: its dense output
+                    K, z_lo = step(rhs, t, lo, z, z[:m], k0, t + lo)[:2]
+                    at_lo = (z[:d], [row[:d] for row in _dense_rows(rhs, t, lo, z, z_lo, K, m)])
+                    evals += n_stages + 3
+                    g_far = value(hi)
+                    if (g_far[j] > 0) == (g[j] > 0):  # no zero on the dense output: steps again
+                        at_lo = None
+                    else:
+                        f_hi, side = g_far[j], 0
+            else:
+                hi, f_hi, f_lo, side = s, g_s[j], f_lo * 0.5 if side == 1 else f_lo, 1
+        end, g_end = lo, g_lo  # the zero of j lies in (lo, hi]: was another crossed before lo?
+
+
+def _far_side(rhs, switches, t, z, k, s, m, d):
+    """The derivative and the switch values at t + s past a switch, y and Phi carried from t along k."""
+    zf = [u + s * v for u, v in zip(z[:m], k)]
+    return rhs(t + s, zf), [float(v) for v in switches(t + s, zf[:d])]
+
+
 def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[float, float],
                           y0: Sequence[float] | np.ndarray, *, breakpoints: Sequence[float] = (),
                           rtol: float = 1e-12, atol: float | Sequence[float] = 1e-12,
-                          first_step: float | None = None, variational: bool = True) -> Flow:
+                          first_step: float | None = None, variational: bool = True,
+                          switches: Callable | None = None) -> Flow:
     """Integrate y' = fun(t, y) and Phi' = jac(t, y) Phi over t_span with DOP853.
 
     ``fun(t, y)`` gets y as a list of d floats and returns d numbers, ``jac(t, y)``
     a d x d nested sequence or array (always right after fun, at the same t and y).
-    No step crosses a breakpoint. The error control covers y (rtol, atol) and Phi;
-    ``variational=False`` skips J and Phi.
+    No step crosses a breakpoint. ``switches(t, y)`` (optional) returns values whose sign
+    changes mark kinks of f or jumps of J that move with y (valve events, contacts): no step
+    crosses one either. A step that would is cut (:func:`_locate_switch`) to end SWITCH_MARGIN
+    of a step short of the zero, entirely on the near side (every stage of DOP853, also those
+    at c = 1, sees the branch it integrates); the next step starts with the derivative taken
+    as far past the zero, so a right-hand side whose own branch test differs from the switch
+    by rounding is on the right side both times. The stretch in between is integrated on the
+    far branch: an error of its length in Phi (J jumps) and of its square in y (f has a kink).
+    The error control covers y (rtol, atol) and Phi; ``variational=False`` skips J and Phi.
     """
     t0, t_end = float(t_span[0]), float(t_span[1])
     if not t_end > t0:
@@ -279,20 +371,41 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
     step, n_stages = _stepper(), _tableau()["n"]
     steps: list[tuple] = []
     t, h, ts, nrej = t0, first_step, [t0], 0
+    g = [float(v) for v in switches(t0, z0)] if switches is not None else None
+    g_new, pending, crossed = g, None, []  # pending: (t_near, t_far) of a located switch ahead
     for stop in stops:
         while t < stop:
-            h = min(h, stop - t)
-            if stop - t < 2 * h:  # split the remainder evenly: no sliver steps
-                h = stop - t if stop - t <= h * 1.0001 else 0.5 * (stop - t)
-            rejected = False
+            end = pending[0] if pending is not None and pending[0] < stop else stop
+            h = min(h, end - t)
+            if end - t < 2 * h:  # split the remainder evenly: no sliver steps
+                h = end - t if end - t <= h * 1.0001 else 0.5 * (end - t)
+            rejected, wanted, at_switch, short = False, h, False, False
             while True:
-                if h < 10 * math.ulp(max(abs(t), abs(stop))) or len(steps) >= MAX_STEPS:
+                if h < 10 * math.ulp(max(abs(t), abs(end))) or len(steps) >= MAX_STEPS:
                     why = "step size too small" if len(steps) < MAX_STEPS else "too many steps"
                     return _flow(ts, z0, z, d, m, False, f"{why} at t = {t!r}", nfev, nrej,
-                                 (first_step, h), steps, rhs)
-                t_new = stop if h == stop - t else t + h
+                                 (first_step, h), steps, rhs, crossed)
+                t_new = end if h == end - t else t + h
                 K, z_new, e5, e3 = step(rhs, t, h, z, z[:m], k0, t_new)
                 nfev += n_stages
+                if g is not None:
+                    g_new = [float(v) for v in switches(t_new, z_new[:d])]
+                    # a step already cut to a located switch may still see it at its end (the dense output
+                    # that located it and the step differ by rounding): the switch is at that end
+                    if any((a > 0) != (b > 0) for a, b in zip(g, g_new)) and not (at_switch or short):
+                        lo, width, evals = _locate_switch(step, rhs, switches, t, t_new - t, z, d, m, k0, g,
+                                                          g_new, rtol)
+                        margin = max(SWITCH_MARGIN * (t_new - t), width, 4 * math.ulp(max(abs(t), abs(t_new))))
+                        near, far = lo - margin, lo + width + margin
+                        nfev += evals
+                        if near <= margin:  # the switch is at t: start again on its far side
+                            k0, g = _far_side(rhs, switches, t, z, k0, far, m, d)
+                            nfev, at_switch, pending = nfev + 1, True, None
+                            crossed.append(t + 0.5 * far)
+                        else:  # end the steps just short of it, then go on from its far side
+                            pending, end, short = (t + near, t + far), t + near, True
+                            h = end - t
+                        continue
                 err = _error_norm(e5, e3, h, z, z_new, d, rtol, tols)
                 if err < 1.0:
                     break
@@ -302,17 +415,24 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
             steps.append((t, t_new - t, z[:m], z_new[:m], K))
             factor = MAX_FACTOR if err == 0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
             h = (t_new - t) * (min(1.0, factor) if rejected else factor)
-            t, z, k0 = t_new, z_new, K[-1]
+            if short and not rejected:  # ended short of a switch: go on with the step wanted
+                h = max(h, wanted)
+            t, z, k0, g = t_new, z_new, K[-1], g_new
+            if pending is not None and t == pending[0]:
+                k0, g = _far_side(rhs, switches, t, z, k0, pending[1] - t, m, d)
+                crossed.append(0.5 * (t + pending[1]))
+                nfev, pending = nfev + 1, None
             ts.append(t)
     hints = (steps[0][1], min(h, max(s[1] for s in steps))) if steps else (first_step, h)
-    return _flow(ts, z0, z, d, m, True, "reached the end of t_span", nfev, nrej, hints, steps, rhs)
+    return _flow(ts, z0, z, d, m, True, "reached the end of t_span", nfev, nrej, hints, steps, rhs, crossed)
 
 
-def _flow(ts, z0, z, d, m, success, message, nfev, nrej, hints, steps, rhs) -> Flow:
+def _flow(ts, z0, z, d, m, success, message, nfev, nrej, hints, steps, rhs, crossed=()) -> Flow:
     """The Flow of a run that ended with the state z (the last accepted one)."""
     if not success:
         return Flow(np.array(ts), np.array(z0), np.array(z[:d]), None, math.nan,
-                    np.full(d, math.nan), None, False, message, nfev, 0, nrej, hints[0], hints[1])
+                    np.full(d, math.nan), None, False, message, nfev, 0, nrej, hints[0], hints[1],
+                    tuple(crossed))
     variational = m > d
     return Flow(np.array(ts), np.array(z0), np.array(z[:d]),
                 np.array(z[d:m]).reshape(d, d) if variational else None,
@@ -320,4 +440,4 @@ def _flow(ts, z0, z, d, m, success, message, nfev, nrej, hints, steps, rhs) -> F
                 np.array(z[m + 1:m + 1 + d] if variational else z[d:]),
                 np.array(z[m + 1 + d:]).reshape(d, d) if variational else None,
                 True, message, nfev, nfev if variational else 0, nrej, hints[0], hints[1],
-                steps, rhs)
+                tuple(crossed), steps, rhs)
