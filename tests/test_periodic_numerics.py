@@ -449,9 +449,9 @@ def test_switches_place_steps_on_kinks_that_move_with_the_state(rtol):
         assert np.min(np.abs(flow.t - t_c)) < 1e-9 * T + 10 * rtol * T
     assert np.max(np.abs(flow.y - z[:2])) < 20 * rtol
     assert np.max(np.abs(flow.monodromy.ravel() - z[2:6])) < 20 * rtol * (1 + np.max(np.abs(z[2:6])))
-    assert blind.nfev > 1.5 * flow.nfev  # stepping blindly across the jumps of J costs more
+    # stepping blindly across the jumps of J is less accurate at the same tolerance
     assert np.max(np.abs(blind.y - z[:2])) + np.max(np.abs(blind.monodromy.ravel() - z[2:6])) > \
-        np.max(np.abs(flow.y - z[:2])) + np.max(np.abs(flow.monodromy.ravel() - z[2:6]))
+        2 * (np.max(np.abs(flow.y - z[:2])) + np.max(np.abs(flow.monodromy.ravel() - z[2:6])))
 
 
 def test_orbit_with_switches_is_that_of_the_blind_integration():

@@ -50,6 +50,9 @@ PARAMS = ("omega", "crankcase")
 SWEEP_POINTS = 200
 """Orbits along a sweep: the largest continuation step is the range over SWEEP_POINTS − 1 (the
 step control may take smaller ones; the special points are located besides)."""
+SWEEP_TOL = 1e-10
+"""Integration and Newton tolerance along a sweep (one orbit alone: 1e-12): the figures of a
+sweep are shown to 6 digits, and its special points are located to 1e-10 of the parameter."""
 HARMONIC_MULTIPLES = 4
 """Harmonics reported: orders n, 2n, …, 4n of the shaft frequency (the orbit has no others)."""
 GAUSS_NODES = 16
@@ -562,7 +565,8 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
         w, pc = at(p)
         return plate_at(pc).problem(w, pc)
 
-    branch: OrbitBranch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1))
+    branch: OrbitBranch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1),
+                                       rtol=SWEEP_TOL, atol=SWEEP_TOL, tol=SWEEP_TOL)
     pts, avg = [], start
     for p, o in zip(branch.param.tolist(), branch.orbits):
         w, pc = at(p)

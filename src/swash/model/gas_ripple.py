@@ -144,44 +144,51 @@ def _instantaneous_scalar(phi: float, theta: float, gas: GasCycle, crankcase: fl
 
 
 def _scalar_constants(gas: GasCycle, crankcase: float) -> tuple:
-    """(a r, V0, κ, Ps, Pd, V4 − V0, Pc, the α_i) of one design as Python floats."""
+    """(a r, V0, κ, Ps, Pd, V4 − V0, Pc, (cos α_i, sin α_i), V0/V4) of one design as Python floats."""
     n, d, r, V0, kap, Ps, Pd = (float(v) for v in _gas_values(gas))
     swept = V0 * math.expm1(math.log(Pd / Ps) / kap)  # V4 − V0; the flow test of ``gas``
-    alphas = tuple(TWO_PI * i / n for i in range(int(n)))
-    return math.pi * d * d / 4.0 * r, V0, kap, Ps, Pd, swept, float(crankcase), alphas
+    turns = tuple((math.cos(a), math.sin(a)) for a in (TWO_PI * i / n for i in range(int(n))))
+    rho = math.exp(-math.log(Pd / Ps) / kap)  # V0/V4 = V2/V1 when gas flows
+    return math.pi * d * d / 4.0 * r, V0, kap, Ps, Pd, swept, float(crankcase), turns, rho
 
 
 def _scalar_sums(phi: float, theta: float, ar: float, V0: float, kap: float, Ps: float, Pd: float,
-                 swept: float, crankcase: float, alphas: tuple) -> InstantLoad:
+                 swept: float, crankcase: float, turns: tuple, rho: float) -> InstantLoad:
+    """The sums of :func:`instantaneous` at one (φ, θ): each cylinder's angle past TDC x_i by
+    turning (cos x, sin x) of piston 1 through α_i, its phase by the sign of sin x (the volume
+    grows for 0 ≤ x ≤ π), and the valve events as volumes (V4 on re-expansion, V2 = V1 V0/V4
+    on compression), so that a power is taken only on a polytrope."""
     tan = math.tan(theta)
     sec2 = 1.0 + tan * tan
     delta, ddelta = ar * tan, ar * sec2
     V1 = V0 + 2.0 * delta
     flows = swept / delta < 2.0 if delta > 0.0 else swept == 0.0
-    p_b = Ps if flows else Pd * (V0 / V1) ** kap
-    rate = 2.0 / V1 if flows else 0.0  # d ln V1/dθ over ddelta, on the compression polytrope
+    if flows:
+        p_b, rate, V4, V2 = Ps, 2.0 / V1, V0 + swept, V1 * rho  # rate: d ln V1/dθ over ddelta
+    else:
+        p_b, rate, V4, V2 = Pd * (V0 / V1) ** kap, 0.0, math.inf, V0
+    c1, s1 = -math.sin(phi), math.cos(phi)  # cos and sin of x_1 = φ + π/2
     along_u = along_cos = theta_u = theta_cos = 0.0
-    sin, half_pi = math.sin, math.pi / 2.0
-    for alpha in alphas:
-        x = (phi - alpha + half_pi) % TWO_PI
-        s = sin(x / 2.0)
-        u = 2.0 * s * s
+    for ca, sa in turns:
+        cos_x = c1 * ca + s1 * sa
+        sin_x = s1 * ca - c1 * sa  # = cos ψ_i
+        u = 1.0 - cos_x
         V = V0 + delta * u
-        if x <= math.pi:  # the volume grows: re-expansion from Pd
-            p, ref = Pd * (V0 / V) ** kap, 0.0
+        if sin_x >= 0.0:  # the volume grows: re-expansion from Pd until V4, then suction
+            if V0 < V < V4:
+                p = Pd * (V0 / V) ** kap
+                p_theta = -kap * p * ddelta * u / V
+            else:
+                p, p_theta = (Pd if V <= V0 else Ps), 0.0
+        elif V > V2 and (V < V1 or not flows):  # compression from p_b at BDC until V2
+            p = p_b * (V1 / V) ** kap
+            p_theta = kap * p * ddelta * (rate - u / V)
         else:
-            p, ref = p_b * (V1 / V) ** kap, rate
-        cos_psi = sin(x)
-        if Ps < p < Pd:  # on a polytrope: p moves with θ at fixed φ
-            p_theta = kap * p * ddelta * (ref - u / V)
-            theta_u += p_theta * u
-            theta_cos += p_theta * cos_psi
-        elif p <= Ps:
-            p = Ps
-        else:
-            p = Pd
+            p, p_theta = (Pd if V <= V2 else Ps), 0.0
+        theta_u += p_theta * u
+        theta_cos += p_theta * sin_x
         along_u += (p - crankcase) * u
-        along_cos += (p - crankcase) * cos_psi
+        along_cos += (p - crankcase) * sin_x
     return InstantLoad(
         moment=ar * sec2 * along_u,
         torque=-ar * tan * along_cos,
@@ -203,8 +210,6 @@ class ScalarLoad:
         if not all(np.ndim(v) == 0 for v in (crankcase, *_gas_values(gas))):
             raise ValueError("ScalarLoad needs one design: every field of the cycle and the crankcase pressure scalar")
         self._constants = _scalar_constants(gas, crankcase)
-        _, _, kap, Ps, Pd, _, _, _ = self._constants
-        self._rho = math.exp(-math.log(Pd / Ps) / kap)  # V0/V4 = V2/V1 when gas flows
 
     def __call__(self, phi: float, theta: float) -> InstantLoad:
         return _scalar_sums(phi, theta, *self._constants)
@@ -212,12 +217,12 @@ class ScalarLoad:
     def valve_angles(self, theta: float) -> tuple[float, float] | None:
         """(x_s, x_d): the angles past TDC (x = ψ + π/2) at which suction and discharge open at θ,
         the closed forms of :func:`swash.model.gas.valve_events`; None when no gas flows."""
-        ar, _, _, _, _, swept, _, _ = self._constants
+        ar, _, _, _, _, swept, _, _, rho = self._constants
         delta = ar * math.tan(theta)
         if not delta > 0.0 or not swept / delta < 2.0:  # the flow test of :func:`_scalar_sums`
             return None
         half = swept / delta / 2.0
-        x_d = math.pi + 2.0 * math.asin(math.sqrt(min(max(1.0 - self._rho * (1.0 - half), 0.0), 1.0)))
+        x_d = math.pi + 2.0 * math.asin(math.sqrt(min(max(1.0 - rho * (1.0 - half), 0.0), 1.0)))
         return 2.0 * math.asin(math.sqrt(half)), x_d
 
 

@@ -390,9 +390,10 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
                 nfev += n_stages
                 if g is not None:
                     g_new = [float(v) for v in switches(t_new, z_new[:d])]
-                    # a step already cut to a located switch may still see it at its end (the dense output
-                    # that located it and the step differ by rounding): the switch is at that end
-                    if any((a > 0) != (b > 0) for a, b in zip(g, g_new)) and not (at_switch or short):
+                    # a step that ends on a located switch's near side may still see it crossed there (the
+                    # dense output that located it and the step differ by rounding): the switch is at that end
+                    on_switch = at_switch or (pending is not None and t_new == pending[0])
+                    if any((a > 0) != (b > 0) for a, b in zip(g, g_new)) and not on_switch:
                         lo, width, evals = _locate_switch(step, rhs, switches, t, t_new - t, z, d, m, k0, g,
                                                           g_new, rtol)
                         margin = max(SWITCH_MARGIN * (t_new - t), width, 4 * math.ulp(max(abs(t), abs(t_new))))
