@@ -157,7 +157,7 @@ def test_the_operating_angle_is_the_root_of_the_static_moment(design):
         root = brentq(lambda t: static_moment(t, w, design), math.radians(3), math.radians(26.5), xtol=1e-15)
         assert theta == pytest.approx(root, abs=1e-11)
     rest = brentq(lambda t: static_moment(t, 0.0, design), 0.0, math.radians(35), xtol=1e-15)
-    (run_,) = api.simulate(design, omega="0rpm", t_end=2.0)
+    (run_,) = api.simulate(design, omega="0rpm", t_end=2.0, forcing="averaged")
     assert run_.summary.equilibrium == pytest.approx(rest, abs=1e-9)
     assert run_.summary.final_theta == pytest.approx(rest, abs=1e-6)
 

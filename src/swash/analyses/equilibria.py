@@ -94,7 +94,11 @@ def track_equilibrium(d: Design, t: np.ndarray, omega: np.ndarray, theta0: float
     x = nearest_stable(d, float(omega[0]), theta0) if start is None else start
     if x is None:
         return None, float(omega[0]), float(t[0])
+    previous = float(omega[0])
     for ti, wi in zip(t[1:], omega[1:]):
+        if wi == previous:  # the same speed: the same equilibrium
+            continue
+        previous = float(wi)
         y = _newton(d, float(wi), x)
         if y is None or abs(y - x) > JUMP or stiffness(y, float(wi), d) <= 0:
             return None, float(wi), float(ti)

@@ -17,7 +17,7 @@ from ..model import Design
 from ..model.parameters import FOLLOWER_THETA_LIMIT, RUN_TURNS_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
-from .simulation_batch import integrate_runs
+from .simulation_batch import FORCINGS, integrate_runs, pulse_period
 from .speed_profile import SpeedProfile
 
 STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
@@ -25,6 +25,10 @@ LIMIT_MESSAGE = (f"|θ| reached {math.degrees(FOLLOWER_THETA_LIMIT):.3g}° at t 
                  "bound, eq. 10 no longer holds")
 TURNS_MESSAGE = (f"|θ| passed {RUN_TURNS_LIMIT} turns of the plate at t = {{t:.6g}} s: the moment overwhelms the "
                  "spring, no mechanism winds that far")
+TAIL_REVOLUTIONS = 3
+"""With the cycle forcing the output grid adds a fine grid over the last revolutions: the ripple."""
+POINTS_PER_PULSE = 50
+"""Points per period of the cylinders' forcing on that fine grid."""
 ZERO_STROKE_MESSAGE = ("θ reached 0° (zero stroke) at t = {t:.6g} s: the pistons would pass top dead centre, "
                        "the gas cycle holds for θ >= 0 only")
 
@@ -58,11 +62,34 @@ class Run:
     profile: SpeedProfile
     t_end: float
     t_end_source: str
+    forcing: str | None = None
+    """How the gas acted (``cycle`` or ``averaged``), None without a gas cycle."""
+    phi0: float = 0.0
+    ripple_from: float | None = None
+    """With the cycle forcing: where the fine grid of the last revolutions starts [s]."""
+
+    def phi(self, t):
+        """The shaft angle φ(t) = φ0 + ∫ω dt (rad)."""
+        return self.phi0 + self.profile.angle(t)
+
+
+def output_grid(designs: list[Design], profile: SpeedProfile, t_end: float, samples: int,
+                forcing: str | None) -> tuple[np.ndarray, float | None]:
+    """The sample times: a uniform grid of ``samples`` points, with the cycle forcing joined by
+    POINTS_PER_PULSE points per pulse over the last TAIL_REVOLUTIONS revolutions (and its start)."""
+    uniform = np.linspace(0.0, t_end, samples)
+    period = pulse_period(designs, profile) if forcing == "cycle" else None
+    if period is None or profile.final == 0.0:
+        return uniform, None
+    start = max(0.0, t_end - TAIL_REVOLUTIONS * 2.0 * math.pi / abs(profile.final))
+    count = int(math.ceil((t_end - start) / period * POINTS_PER_PULSE)) + 1
+    return np.union1d(uniform, np.linspace(start, t_end, count)), start
 
 
 @dataclass
 class Trajectory:
-    """One run: samples on a uniform grid, its summary, impacts and sticking intervals."""
+    """One run: samples (a uniform grid, with the cycle forcing also a fine one over the last
+    revolutions), its summary, impacts and sticking intervals."""
 
     design: Design
     theta0: float
@@ -78,6 +105,32 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+
+    @property
+    def gas_load(self):
+        """(φ, Fθ, T) at the samples with a gas cycle: the forcing of the cylinders, or with the
+        averaged forcing M_gas(θ) and the mean torque; None without gas."""
+        d = self.design
+        if not d.has_gas:
+            return None
+        from ..model.gas import mean_torque
+        from ..model.gas_load import GasLoad, cycle_of
+
+        phi = self.run.phi(self.t)
+        load = GasLoad.of(d)
+        if self.run.forcing == "cycle":
+            instant = load.instant(phi, self.theta)
+            return phi, np.asarray(instant.moment), np.asarray(instant.torque)
+        return phi, load.moment(self.theta)[0], mean_torque(self.theta, cycle_of(d))
+
+    @property
+    def ripple(self) -> float | None:
+        """max − min of θ over the last revolutions with the cycle forcing (rad), if the run got there."""
+        start = self.run.ripple_from
+        if start is None or self.summary.status != "finished":
+            return None
+        tail = self.theta[self.t >= start]
+        return float(tail.max() - tail.min()) if len(tail) else None
 
     @property
     def displacement(self) -> np.ndarray | None:
@@ -100,7 +153,9 @@ class Trajectory:
             "status": s.status,
             "message": s.message,
             "integrator": self.integrator,
-            "gas_moment": "averaged" if self.design.has_gas else None,
+            "gas_moment": self.run.forcing if self.design.has_gas else None,
+            "phi0": self.run.phi0 if self.design.has_gas else None,
+            "ripple": self.ripple,
             "final_theta": s.final_theta,
             "min_theta": s.min_theta,
             "max_theta": s.max_theta,
@@ -123,11 +178,15 @@ def trajectory_table(runs: list[Trajectory]) -> Table:
     leading theta0 column when there are several initial angles (SI)."""
     grid = len(runs) > 1
     bore = runs[0].displacement is not None
-    columns = (["theta0"] if grid else []) + ["t", "theta", "theta_dot", "omega"] + (["displacement"] if bore else [])
+    gas = runs[0].design.has_gas
+    columns = ((["theta0"] if grid else []) + ["t", "theta", "theta_dot", "omega"] + (["displacement"] if bore else [])
+               + (["phi", "moment", "torque"] if gas else []))
 
     def rows():
         for run in runs:
             cols = [run.t, run.theta, run.theta_dot, run.omega] + ([run.displacement] if bore else [])
+            if gas:
+                cols += list(run.gas_load)
             if grid:
                 cols.insert(0, np.full(len(run.t), run.theta0))
             yield from np.column_stack(cols).tolist()
@@ -197,22 +256,30 @@ def simulate(
     stops: list[tuple[float, float, float] | None] | None = None,
     sources: list[Source] | None = None,
     progress=None,
+    forcing: str | None = None,
+    phi0: float = 0.0,
 ) -> list[Trajectory]:
     """Integrate eq. 10/11 for every (design, θ0) pair in one vectorised batch.
 
     θ0 defaults to each design's θ̄; ``stops`` gives (θ_min, θ_max, e) per design.
     With followers and no stops a run ends when |θ| reaches 89.9° (the model's limit).
+    With a gas cycle ``forcing`` is "cycle" (the cylinders' pulses, φ(t) = φ0 + ∫ω dt) or
+    "averaged" (M_gas(θ; Pc)); the designs of one batch all have gas or none has.
     """
+    if forcing is not None and forcing not in FORCINGS:
+        raise ValueError(f"forcing must be one of {FORCINGS}; got {forcing!r}")
     runs = [(i, th) for i, d in enumerate(designs) for th in (theta0 if theta0 is not None else [d.theta_bar])]
     di = np.array([i for i, _ in runs])
     if t_end is None:
         t_end = max(default_t_end(designs[i], profile, th) for i, th in runs)
-    t_eval = np.linspace(0.0, t_end, samples)
+    gas = any(d.has_gas for d in designs)
+    forcing = (forcing or "cycle") if gas else None
+    t_eval, ripple_from = output_grid(designs, profile, float(t_end), samples, forcing)
     y0 = np.array([[th, theta_dot0] for _, th in runs], dtype=float)
     stop_rows = _stop_rows(stops, di)
     res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile), profile, t_eval, rtol, atol,
-                                stop_rows, progress)
-    batch = Run(profile, float(t_end), t_end_source)
+                                stop_rows, progress, forcing or "averaged", phi0)
+    batch = Run(profile, float(t_end), t_end_source, forcing, float(phi0), ripple_from)
     omega = profile(res.t)
     cache = EquilibriumCache(profile, res.t)
     impacts_of: dict[int, list] = {}

@@ -6,6 +6,12 @@ set by the slow mode. Each run's linearisation at its start and at the equilibri
 heading for tells whether DOP853 would be stability-limited (``is_stiff``); those runs
 go to the L-stable RODAS with the exact Jacobian, the others stay with DOP853, each
 group one vectorised batch. Results are merged back in run order.
+
+With a gas cycle the moment on θ is either its cycle average M_gas(θ; Pc) (``forcing
+"averaged"``) or the forcing of the cylinders Fθ(φ(t), θ) (``"cycle"``), φ(t) = φ0 + ∫ω dt.
+The forcing has kinks in φ at the dead centres and valve events: every step ends on the next
+one (predicted from the state at its start, so a valve event that moves with θ is met to
+within the step's change of θ), and the step is held below a quarter of the forcing period.
 """
 
 from __future__ import annotations
@@ -20,26 +26,49 @@ from ..model.parameters import run_limit
 from .speed_profile import SpeedProfile
 
 TERMS = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
+FORCINGS = ("cycle", "averaged")
+"""How the gas acts on the plate in a simulation: the cylinders' pulses, or their cycle average."""
+STEPS_PER_PULSE = 4.0
+"""The longest step with the cycle forcing, as a fraction of its period 2π/(n ω)."""
+PHI_STEP = 1e-6
+"""The step [rad] of the central difference ∂Fθ/∂φ (the stiff integrator's ∂f/∂t)."""
 
 
 class Eq10Batch:
     """θ'' of eq. 10 and its Jacobian for the runs of a batch (design index ``di`` per run)."""
 
-    def __init__(self, designs: list[Design], di: np.ndarray, profile: SpeedProfile):
+    def __init__(self, designs: list[Design], di: np.ndarray, profile: SpeedProfile, forcing: str = "averaged",
+                 phi0: float = 0.0):
         self.coef, self.di, self.profile = Coefficients.of(designs), di, profile
         self.single = len(designs) == 1
         self.w_const = float(profile.omega[0]) if profile.constant_speed else None
+        self.cycle = forcing == "cycle" and self.coef.gas is not None
+        self.phi0 = phi0
+        self._one = None
+
+    def phi(self, t):
+        """The shaft angle φ(t) = φ0 + ∫ω dt (piston 1 at ψ = φ)."""
+        return self.phi0 + self.profile.angle(t)
 
     def _coef(self, rows):
-        return self.coef.take(0 if self.single else self.di[rows])  # one design: scalars, the fast path
+        if self.single:  # one design: scalars, the fast path
+            if self._one is None:
+                self._one = self.coef.take(0)
+            return self._one
+        return self.coef.take(self.di[rows])
 
-    def _terms(self, rows, theta, order: int = 0):
-        """The coefficients of the rows, with M + M_gas(θ) for M (and M_gas'(θ) with order 1)."""
+    def _terms(self, rows, t, theta, order: int = 0):
+        """The coefficients of the rows, with M plus the gas moment for M (and its θ-derivative
+        with order 1): M_gas(θ) averaged, or Fθ(φ(t), θ) of the cylinders."""
         c = self._coef(rows)
         terms = [getattr(c, name) for name in TERMS]
         if c.gas is None:
             return tuple(terms) + ((0.0,) if order else ())
-        gas = c.gas.moment(theta, order)
+        if self.cycle:
+            load = c.gas.instant(self.phi(t), theta)
+            gas = (load.moment, load.moment_theta)
+        else:
+            gas = c.gas.moment(theta, order)
         terms[-1] = terms[-1] + gas[0]
         return tuple(terms) + ((gas[1],) if order else ())
 
@@ -47,20 +76,41 @@ class Eq10Batch:
         return self.w_const if self.w_const is not None else self.profile(t)
 
     def rhs(self, t, y, idx):
-        acc = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, y[:, 0]))
+        acc = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, t, y[:, 0]))
         return np.stack([y[:, 1], acc], axis=1)
 
     def jac(self, t, y, idx):
-        d_theta, d_theta_dot, _ = acceleration_jacobian(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, y[:, 0], 1))
+        d_theta, d_theta_dot, _ = acceleration_jacobian(y[:, 0], y[:, 1], self._speed(t),
+                                                        *self._terms(idx, t, y[:, 0], 1))
         J = np.zeros((len(y), 2, 2))
         J[:, 0, 1] = 1.0
         J[:, 1, 0], J[:, 1, 1] = d_theta, d_theta_dot
         return J
 
     def dfdt(self, t, y, idx):
-        """∂f/∂t through ω(t) (for the ramps and tables of a speed profile)."""
-        _, _, d_omega = acceleration_jacobian(y[:, 0], y[:, 1], self.profile(t), *self._terms(idx, y[:, 0], 1))
-        return np.stack([np.zeros(len(y)), d_omega * self.profile.rate(t)], axis=1)
+        """∂f/∂t through ω(t) (for the ramps and tables of a speed profile) and, with the cycle
+        forcing, through φ(t): ∂Fθ/∂φ · ω / M2, ∂Fθ/∂φ by a central difference."""
+        w = self.profile(t)
+        _, _, d_omega = acceleration_jacobian(y[:, 0], y[:, 1], w, *self._terms(idx, t, y[:, 0], 1))
+        out = d_omega * self.profile.rate(t)
+        if self.cycle:
+            c = self._coef(idx)
+            phi = self.phi(t)
+            pulse = (c.gas.instant(phi + PHI_STEP, y[:, 0]).moment - c.gas.instant(phi - PHI_STEP, y[:, 0]).moment)
+            sec2 = 1.0 / np.cos(y[:, 0]) ** 2
+            out = out + pulse / (2.0 * PHI_STEP) * w / (c.A + 3.0 * c.P0 * sec2 * sec2)  # M2(θ), eq. 10
+        return np.stack([np.zeros(len(y)), out], axis=1)
+
+    def step_limit(self, t, y, idx):
+        """With the cycle forcing: the time to the next kink of Fθ (dead centres and valve events
+        at the current θ), so that steps end on them; φ(t + Δt) from ω and dω/dt at t."""
+        c = self._coef(idx)
+        dphi = c.gas.angle_to_next_kink(self.phi(t), y[:, 0])
+        w, rate = self.profile(t), self.profile.rate(t)
+        root = np.sqrt(np.maximum(w * w + 2.0 * rate * dphi, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt = 2.0 * dphi / (w + root)
+        return np.where(np.isfinite(dt) & (dt > 0.0), dt, np.inf)
 
     def stiff(self, y0: np.ndarray, y_end: np.ndarray, t_end: float) -> np.ndarray:
         """The runs whose linearisation at the start or at the end makes DOP853 stability-limited."""
@@ -72,11 +122,23 @@ class Eq10Batch:
         return is_stiff(at_start, (0.0, t_end)) | is_stiff(at_end, (0.0, t_end))
 
 
-def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_rows, progress):
+def pulse_period(designs: list[Design], profile: SpeedProfile) -> float | None:
+    """The shortest period 2π/(n ω) of the cylinders' forcing over the run (None without gas)."""
+    counts = [d.n for d in designs if d.has_gas]
+    fastest = float(np.max(np.abs(profile.omega)))
+    if not counts or fastest == 0.0:
+        return None
+    return 2.0 * np.pi / (max(counts) * fastest)
+
+
+def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_rows, progress, forcing="averaged",
+                   phi0=0.0):
     """Integrate every run: the stiff ones with RODAS, the others with DOP853 (module doc)."""
     from ..numerics.integrate import integrate_batch
 
-    batch = Eq10Batch(designs, di, profile)
+    batch = Eq10Batch(designs, di, profile, forcing, phi0)
+    period = pulse_period(designs, profile) if batch.cycle else None
+    max_step = np.inf if period is None else period / STEPS_PER_PULSE
     t_end = float(t_eval[-1])
     hi = np.array([run_limit(designs[i].has_followers) for i in di])
     lo = np.where([designs[i].has_gas for i in di], 0.0, -hi)  # with gas the pistons never pass TDC
@@ -85,11 +147,12 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
     for rows, method in ((np.flatnonzero(~stiff), "dop853"), (np.flatnonzero(stiff), "rodas")):
         if not len(rows):
             continue
-        sub = Eq10Batch(designs, di[rows], profile)
+        sub = Eq10Batch(designs, di[rows], profile, forcing, phi0)
         res = integrate_batch(
             sub.rhs, (0.0, t_end), y0[rows], t_eval, rtol=rtol, atol=atol, stops=_rows_of(stop_rows, rows),
-            q_limit=(lo[rows], hi[rows]), progress=progress, method=method,
-            jac=sub.jac, dfdt=None if profile.constant_speed else sub.dfdt)
+            q_limit=(lo[rows], hi[rows]), progress=progress, method=method, max_step=max_step,
+            jac=sub.jac, dfdt=None if profile.constant_speed and not sub.cycle else sub.dfdt,
+            step_limit=sub.step_limit if sub.cycle else None)
         parts.append((rows, res))
     return merge(parts, len(y0)), stiff
 

@@ -44,6 +44,23 @@ class SpeedProfile:
         inside = (seg >= 0) & (seg < len(slopes))
         return np.where(inside, slopes[np.clip(seg, 0, len(slopes) - 1)], 0.0)
 
+    def angle(self, t):
+        """φ(t) − φ(0) = ∫₀ᵗ ω ds: the shaft angle turned since t = 0 (rad), exact for the
+        piecewise-linear profile (ω held before its first and after its last point)."""
+        t = np.asarray(t, dtype=float)
+        if len(self.t) < 2:
+            return self.omega[0] * t
+        return self._antiderivative(t) - self._antiderivative(np.zeros(()))
+
+    def _antiderivative(self, t):
+        """∫ ω from the first knot to t (negative before it)."""
+        knots, w = self.t, self.omega
+        at_knots = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(knots))])
+        seg = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 1)
+        dt = t - knots[seg]
+        area = at_knots[seg] + w[seg] * dt + 0.5 * self.rate(t) * dt * dt  # rate is 0 outside the table
+        return np.where(t < knots[0], w[0] * (t - knots[0]), area)
+
     @property
     def constant_speed(self) -> bool:
         return bool(np.all(self.omega == self.omega[0]))

@@ -357,12 +357,13 @@ def tolerance(specs, vary, samples: int = 10_000, seed: int = 0, omega=None, the
 
 
 def simulate(specs, omega=None, *, profile=None, ramp_time=None, t_end=None, theta0=None, theta_dot0: float = 0.0,
-             rtol: float = 1e-8, atol: float = 1e-10, samples: int = 2001, progress=None):
+             rtol: float = 1e-8, atol: float = 1e-10, samples: int = 2001, progress=None, forcing=None, phi0=None):
     """Time simulations (see `swash simulate`): ``omega`` a speed ("3000rpm") or a ramp ("0rpm:6000rpm"),
-    or ``profile`` a SpeedProfile or a CSV file of t [s] and rpm."""
+    or ``profile`` a SpeedProfile or a CSV file of t [s] and rpm. With [gas], ``forcing`` is "cycle"
+    (the default: the cylinders' pulses) or "averaged", and ``phi0`` the shaft angle at t = 0."""
     from .simulation import run_simulation
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     return run_simulation(items, [_design(s) for s in items], [_source(s) for s in items], omega=omega,
                           profile=profile, ramp_time=ramp_time, t_end=t_end, theta0=theta0, theta_dot0=theta_dot0,
-                          rtol=rtol, atol=atol, samples=samples, progress=progress)
+                          rtol=rtol, atol=atol, samples=samples, progress=progress, forcing=forcing, phi0=phi0)

@@ -124,9 +124,30 @@ def _check_starts(items, designs, angles) -> None:
                 raise InputError(f"{where}: the initial angle {math.degrees(a):g} deg lies outside the stops")
 
 
+def _forcing(designs, forcing, phi0) -> tuple[str | None, float]:
+    """How the gas acts: "cycle" (the default with [gas]) or "averaged"; and φ0 [rad]."""
+    from ..analyses.simulation_batch import FORCINGS
+
+    gas = {d.has_gas for d in designs}
+    if len(gas) > 1:
+        raise InputError("simulate runs specs with [gas] and specs without it in separate runs: give them apart")
+    if forcing is not None and forcing not in FORCINGS:
+        raise InputError(f"--forcing must be one of {', '.join(FORCINGS)}; got {forcing!r}")
+    if True not in gas:
+        for value, option in ((forcing, "--forcing"), (phi0, "--phi0")):
+            if value is not None:
+                raise InputError(f"{option} is about the gas in the cylinders: it needs a spec with a [gas] table")
+        return None, 0.0
+    angle = 0.0 if phi0 is None else (options.quantity("--phi0", phi0, "angle") if isinstance(phi0, str) else phi0)
+    if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not abs(angle) <= MAX_START_ANGLE:
+        raise InputError(f"--phi0 must be an angle within ±360 deg; got {phi0!r}")
+    return forcing or "cycle", float(angle)
+
+
 def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end, theta0, theta_dot0, rtol, atol,
-                   samples, progress):
+                   samples, progress, forcing=None, phi0=None):
     """Resolve the defaults of `swash simulate` and run the batch (see :func:`swash.api.simulate`)."""
+    forcing, phi0 = _forcing(designs, forcing, phi0)
     t_end = _positive_time(t_end, "--t-end")
     ramp_time = _positive_time(ramp_time, "--ramp-time")
     _tolerances(rtol, atol)
@@ -153,4 +174,5 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
                          "may hold; use fewer --theta0 values or --samples")
     stops = [s.stop_limits() if isinstance(s, Spec) else None for s in items]
     return simulate(designs, speeds, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
-                    atol=atol, samples=samples, stops=stops, sources=sources, progress=progress)
+                    atol=atol, samples=samples, stops=stops, sources=sources, progress=progress, forcing=forcing,
+                    phi0=phi0)

@@ -55,6 +55,11 @@ def command(
     rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance")] = 1e-8,
     atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
     samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,
+    forcing: Annotated[Optional[str], typer.Option("--forcing", help="with [gas]: cycle (the cylinders' pulses, the "
+                                                   "default) or averaged (their cycle average)",
+                                                   show_default=False)] = None,
+    phi0: Annotated[Optional[str], typer.Option("--phi0", help="with [gas]: the shaft angle at t = 0 (default 0: "
+                                                "piston 1 at mid-stroke, ψ = 0)", show_default=False)] = None,
     out_dir: OutOpt = None,
     no_plot: NoPlotOpt = False,
     json_out: JsonOpt = False,
@@ -69,7 +74,7 @@ def command(
     count = len(loaded) * (len(angles) if angles else 1)
     runs = with_progress(count, lambda progress: api.simulate(
         loaded, omega, profile=omega_profile, ramp_time=ramp_time, t_end=t_end, theta0=angles, theta_dot0=theta_dot0,
-        rtol=rtol, atol=atol, samples=samples, progress=progress))
+        rtol=rtol, atol=atol, samples=samples, progress=progress, forcing=forcing, phi0=phi0))
     per_spec = len(runs) // len(loaded)
     groups = [runs[i * per_spec:(i + 1) * per_spec] for i in range(len(loaded))]
     save(files, groups, contents, not no_plot)
@@ -80,8 +85,8 @@ def command(
         show(rows, runs[0].run)
         for i in range(len(groups)):
             wrote(files, i, not no_plot)
-    if any(run.design.has_gas for run in runs) and not json_out:
-        warn("note: the gas acts as its cycle average M_gas(θ; Pc) (the per-revolution ripple is not simulated)")
+    if runs[0].run.forcing == "averaged" and not json_out:
+        warn("note: the gas acts as its cycle average M_gas(θ; Pc) (--forcing averaged: no per-revolution ripple)")
     bad = [r for r in rows if r["status"] != "finished"]
     for r in bad[:3]:
         warn(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}")

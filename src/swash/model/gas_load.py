@@ -17,6 +17,7 @@ differences only enter Jacobians and tangents.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,15 +76,31 @@ class GasLoad:
     def take(self, idx) -> GasLoad:
         return GasLoad(*(getattr(self, name)[idx] for name in GAS_COLUMNS))
 
+    @functools.cached_property
+    def _scalar_cycle(self) -> GasCycle:
+        """The cycle of a single design, with float fields (the scalar path of ``instant``)."""
+        return GasCycle(*(float(getattr(self, name)) for name in GAS_COLUMNS[:-1]))
+
     def cycle(self, theta=None) -> GasCycle:
         return GasCycle(*(_fit(getattr(self, name), theta) for name in GAS_COLUMNS[:-1]))
 
     def instant(self, phi, theta):
         """Fθ(φ, θ) and T(φ, θ) of all cylinders and their θ-derivatives at fixed φ
         (:func:`swash.model.gas_ripple.instantaneous`): the forcing over one revolution."""
-        from .gas_ripple import instantaneous
+        from .gas_ripple import InstantLoad, _instantaneous_scalar, instantaneous
 
+        if np.size(theta) == 1 and np.size(phi) == 1 and self.n.ndim == 0:  # one run: the scalar path
+            load = _instantaneous_scalar(float(np.ravel(phi)[0]), float(np.ravel(theta)[0]), self._scalar_cycle,
+                                         float(self.crankcase))
+            shape = np.broadcast_shapes(np.shape(phi), np.shape(theta))
+            return InstantLoad(*(np.array(value).reshape(shape) for value in load))
         return instantaneous(phi, theta, self.cycle(theta), _fit(self.crankcase, theta))
+
+    def angle_to_next_kink(self, phi, theta):
+        """The shaft angle from φ to the next kink of the forcing (:func:`swash.model.gas_ripple.angle_to_next_kink`)."""
+        from .gas_ripple import angle_to_next_kink
+
+        return angle_to_next_kink(phi, theta, self.cycle(theta))
 
     def moment(self, theta, order: int = 0) -> np.ndarray:
         """M_gas and its θ-derivatives, shape (order + 1, *θ.shape); θ of shape (m,) or (m, k)

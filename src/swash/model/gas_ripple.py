@@ -13,6 +13,7 @@ API:
 
 - ``instantaneous(phi, theta, gas, crankcase) -> InstantLoad``: Fθ, T, ∂Fθ/∂θ, ∂T/∂θ at fixed φ
 - ``kink_angles(theta, gas) -> KinkAngles``: φ of TDC, BDC and valve openings of every cylinder
+- ``angle_to_next_kink(phi, theta, gas)``: the shaft angle to the next of them
 - ``harmonics(theta, gas, crankcase, orders) -> Harmonics``: exact Fourier amplitudes and phases
 - ``extrema(theta, gas, crankcase) -> GasExtrema``: exact min and max over a revolution
 """
@@ -197,6 +198,16 @@ def _period_kinks(theta: ArrayLike, gas: GasCycle) -> tuple[Array, NDArray[np.in
     reduced = np.where(reduced >= period, reduced - period, reduced)
     kind = np.argsort(reduced, axis=0, kind="stable")
     return np.take_along_axis(reduced, kind, axis=0), kind, period + 0.0 * reduced[0]
+
+
+def angle_to_next_kink(phi: ArrayLike, theta: ArrayLike, gas: GasCycle, skip: float = 1e-10) -> Array:
+    """How far the shaft turns from φ to the next kink of Fθ (dead centre or valve event of any
+    cylinder) at swash angle θ, kinks closer than ``skip`` [rad] counted as passed: where a step
+    of an integrator should end."""
+    per_period, _, period = _period_kinks(theta, gas)
+    ahead = per_period - np.mod(np.asarray(phi, dtype=float), period)
+    ahead = np.where(ahead <= skip, ahead + period, ahead)
+    return np.min(ahead, axis=0)
 
 
 def kink_angles(theta: ArrayLike, gas: GasCycle) -> KinkAngles:

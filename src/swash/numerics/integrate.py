@@ -73,6 +73,7 @@ def integrate_batch(
     method: str = "dop853",
     jac: Callable[..., np.ndarray] | None = None,
     dfdt: Callable[..., np.ndarray] | None = None,
+    step_limit: Callable[..., np.ndarray] | None = None,
 ) -> BatchResult:
     """Integrate m independent trajectories y' = fun(t, y) with DOP853 (or RODAS for stiff ones).
 
@@ -84,7 +85,9 @@ def integrate_batch(
     ``(lo, hi)`` of arrays, whose y[0] leaves [lo, hi]) ends with status 1.  ``progress(fraction)`` is called now and then. ``method="rodas"`` takes
     the L-stable Rosenbrock stepper of :mod:`.rosenbrock` instead, which needs the
     Jacobians ``jac(t, y, idx=idx)`` (j, d, d) and, for a non-autonomous problem,
-    ``dfdt(t, y, idx=idx)`` (j, d).
+    ``dfdt(t, y, idx=idx)`` (j, d). ``step_limit(t, y, idx)`` (j,), if given, is the longest
+    step each row may take from (t, y): a step that would pass it ends exactly there (where
+    the right-hand side has a kink, say).
     """
     if method == "dop853":
         stepper = Dop853()
@@ -97,7 +100,7 @@ def integrate_batch(
                         None if dfdt is None else (lambda t, y, idx: dfdt(t, y, idx=idx)))
     else:
         raise ValueError(f"unknown method {method!r}; 'dop853' or 'rodas'")
-    batch = _Batch(fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper)
+    batch = _Batch(fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper, step_limit)
     batch.run(progress)
     return batch.result()
 
@@ -114,7 +117,8 @@ def _check_grid(t0: float, t_end: float, y0: np.ndarray, t_eval: np.ndarray) -> 
 class _Batch:
     """The state of all trajectories and the step loop; stops are a collaborator (``events``)."""
 
-    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, method):
+    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, method, step_limit=None):
+        self.step_limit = step_limit
         self.t0, self.t_end = float(t_span[0]), float(t_span[1])
         y0 = np.array(y0, dtype=float)
         self.t_eval = np.asarray(t_eval, dtype=float)
@@ -194,6 +198,11 @@ class _Batch:
             return
         y, f = self.y[idx], self.f[idx]
         t_new = np.minimum(t + h_abs, self.t_end)
+        limited = np.zeros(len(idx), dtype=bool)
+        if self.step_limit is not None:
+            t_limit = t + np.asarray(self.step_limit(t, y, idx), dtype=float)
+            limited = t_limit < t_new
+            t_new = np.where(limited, t_limit, t_new)
         h = t_new - t
         y_new, f_new, err, work = self.method.attempt(self.call, idx, t, y, f, h, self.rtol, self.atol)
         accept = err < 1.0
@@ -202,7 +211,8 @@ class _Batch:
         grow = np.minimum(self.method.max_factor, factor)
         grow = np.where(retry, np.minimum(1.0, grow), grow)
         shrink = np.fmax(MIN_FACTOR, factor)  # a non-finite trial shrinks by 5
-        self.h_abs[idx] = np.abs(h) * np.where(accept, grow, shrink)
+        proposed = np.abs(h) * np.where(accept, grow, shrink)
+        self.h_abs[idx] = np.where(accept & limited, np.maximum(proposed, h_abs), proposed)  # a cut step keeps its size
         self.rejected[idx] = ~accept
         self.nonfinite[idx] = ~np.isfinite(err)
         self.nsteps[idx] += accept

@@ -79,16 +79,44 @@ def _marks(ax_t, ax_p, runs) -> None:
             break
 
 
+def _ripple(ax_z, ax_q, runs) -> None:
+    """The last revolutions under the cylinders' forcing: θ (its ripple) and the shaft torque."""
+    many = len(runs) > 1
+    for run in runs:
+        tail = run.t >= run.run.ripple_from
+        t = run.t[tail]
+        _, _, torque = run.gas_load
+        label = None if many else f"ripple {math.degrees(run.ripple):.3g}° peak to peak" if run.ripple is not None else None
+        ax_z.plot(t, np.degrees(run.theta[tail]), linewidth=0.9, label=label)
+        ax_q.plot(t, torque[tail], linewidth=0.9, color=None if many else "tab:orange",
+                  label=None if many else f"mean {np.mean(torque[tail]):.4g} N·m")
+    revolutions = round((runs[0].t[-1] - runs[0].run.ripple_from) * abs(runs[0].omega[-1]) / (2 * math.pi))
+    ax_z.set_title(f"the last {revolutions} revolutions: swash angle under the cylinders' pulses", fontsize=10)
+    ax_z.set_xlabel("t [s]")
+    ax_z.set_ylabel("θ [deg]")
+    ax_z.ticklabel_format(useOffset=False, axis="y")
+    ax_q.set_title("shaft torque T of the gas", fontsize=10)
+    ax_q.set_xlabel("t [s]")
+    ax_q.set_ylabel("T [N·m]")
+    for ax in (ax_z, ax_q):
+        ax.grid(True, alpha=0.3)
+        if not many:
+            ax.legend(fontsize=8, loc="upper right")
+
+
 def plot_trajectories(runs, title: str):
     """θ (deg) against t with θ̄ and the predicted final equilibrium, ω(t) in rpm, and the phase portrait.
 
     A batch of more than MAX_LINES runs draws MAX_LINES of them over the band all of them fill.
     """
-    fig = figure(figsize=(11.0, 7.0), layout="constrained")
-    grid = fig.add_gridspec(2, 2, height_ratios=(2.2, 1.0))
+    ripple = runs[0].run.ripple_from is not None
+    fig = figure(figsize=(11.0, 9.5 if ripple else 7.0), layout="constrained")
+    grid = fig.add_gridspec(3 if ripple else 2, 2, height_ratios=(2.2, 1.0, 1.6) if ripple else (2.2, 1.0))
     ax_t = fig.add_subplot(grid[0, 0])
-    ax_p = fig.add_subplot(grid[:, 1])
+    ax_p = fig.add_subplot(grid[:2, 1])
     ax_w = fig.add_subplot(grid[1, 0], sharex=ax_t)
+    if ripple:
+        _ripple(fig.add_subplot(grid[2, 0]), fig.add_subplot(grid[2, 1]), drawn_runs(runs))
     _lines(fig, ax_t, ax_p, runs)
     _marks(ax_t, ax_p, runs)
     ax_t.set_ylabel("θ [deg]")
