@@ -74,6 +74,8 @@ EXPECTED = {
     "swash tolerance configs/table1_delta0.toml --vary l=0.2mm --vary k=5% --vary mG=2% --samples 20000 --seed 1 "
     "--out out/tolerance": [r"fail: 0 of 20,000", r"nominal Λδ = 1\.2449, passes",
                             "file out/tolerance/tolerance.csv: field,nominal,spread"],
+    "swash simulate configs/compressor.toml --omega 3000rpm --t-end 0.3 --theta0 15deg --out out/ripple": [
+        r"15\.284 \(settled\) .* 0\.0183 ", "file out/ripple/trajectory.csv: omega,displacement,phi,moment,torque"],
     "swash cycle configs/compressor.toml --theta 20deg --omega 3000rpm --out out/cycle": [
         r"balance pressure P\*\(θ\) .* 4\.00663", r"mean shaft torque .* 8\.33848", r"indicated power .* 2\.61961",
         r"harmonic order 7 \(n\) .* 0\.9711 / 1\.048", "file out/cycle/cycle.csv: phi,pressure,volume,moment,torque"],

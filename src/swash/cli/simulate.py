@@ -116,8 +116,9 @@ def show(rows: list[dict], run) -> None:
         return "-" if v is None else f"{math.degrees(v):.5g}"
 
     table = Table(title=cell(f"Simulation: {run.profile.description}, t_end = {run.t_end:.4g} s ({run.t_end_source})"))
+    ripple = any(r["ripple"] is not None for r in rows)
     for col in ("spec", "θ0 \\[deg]", "final θ", "min θ", "max θ", "overshoot", "2 % settling \\[s]",
-                "equilibrium \\[deg]", "branch", "status"):
+                "equilibrium \\[deg]") + (("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
         table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
     shown = rows if len(rows) <= SHOWN else rows[:SHOWN // 2] + rows[-SHOWN // 2:]
     for r in shown:
@@ -126,6 +127,7 @@ def show(rows: list[dict], run) -> None:
             "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g} %",
             "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
             deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),
+            *((f"{math.degrees(r['ripple']):.3g}" if r["ripple"] is not None else "-",) if ripple else ()),
             _branch(r), r["status"] + (f", {len(r['impacts'])} impacts" if r["impacts"] else ""),
         )
     out.print(table)
