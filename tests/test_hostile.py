@@ -225,3 +225,42 @@ def test_quantity_classes_read_right():
                             ("m", "length"), ("2 3 m", "length"), (True, "mass")):
         with pytest.raises(ValueError):
             to_si(text, dimension)
+
+
+COMPRESSOR = {"name": "c", "mG": 0.5, "rho": 1.5e-4, "r": 0.035, "lambda": 1.0, "delta": 0, "c": 0.2, "k": 120.0,
+              "theta_bar": "35 deg", "followers": {"n": 7, "mP": 0.02, "bore": 0.028},
+              "gas": {"suction": "3 bar", "discharge": "15 bar", "crankcase": "6.5 bar", "kappa": 1.13,
+                      "clearance": "0.5 cc"},
+              "operating": {"omega_min": "600 rpm", "omega_max": "6000 rpm", "theta_min": "3 deg",
+                            "theta_max": "26.5 deg"}}
+GAS_FIELDS = ["suction", "discharge", "crankcase", "kappa", "clearance"]
+pressures = st.sampled_from(["3 bar", "300 kPa", "45 psi", "0 bar", "-1 bar", "1e12 Pa", "15 bar", "3,5 bar", "3 kg",
+                             "2 bar", "20 degC", 3e5, 0, True, None])
+
+
+@st.composite
+def gas_specs(draw) -> dict:
+    """The bundled compressor with some of its cycle fields, bore or window replaced by anything."""
+    spec = json.loads(json.dumps(COMPRESSOR))
+    for field in draw(st.lists(st.sampled_from(GAS_FIELDS), min_size=1, max_size=3, unique=True)):
+        spec["gas"][field] = draw(st.one_of(pressures, values))
+    if draw(st.booleans()):
+        spec["followers"]["bore"] = draw(st.sampled_from([0.028, 0.031, 0.0303, "28 mm", 1e-9, None]))
+    if draw(st.booleans()):
+        spec["operating"]["theta_min"] = draw(st.sampled_from(["0 deg", "-1 deg", "3 deg", "26 deg", "40 deg"]))
+    if draw(st.booleans()):
+        spec["gas"] = {k: v for k, v in spec["gas"].items() if k not in ("suction", "discharge")} | {
+            "refrigerant": draw(st.sampled_from(["R1234yf", "r134a", "R999", "HEOS::R134a", "", 7])),
+            "evaporating": draw(st.sampled_from(["0 degC", "-40 degC", "100 degC", "273.15 K", "0 bar"])),
+            "condensing": draw(st.sampled_from(["50 degC", "-10 degC", "200 degC", 323.15]))}
+    return spec
+
+
+@SETTINGS
+@given(spec=gas_specs(), command=st.sampled_from([["check"], ["control"], ["cycle", "--theta", "20deg"],
+                                                  ["bifurcate", "--param", "crankcase", "--range", "4bar:9bar",
+                                                   "--omega", "3000rpm"]]))
+def test_gas_commands_on_any_cycle(tmp_path, spec, command):
+    path = write_spec(tmp_path, spec)
+    out = path.parent / "out"  # a folder per example: hypothesis reuses tmp_path
+    check_run([command[0], str(path), *command[1:], "--json", "--out", str(out)], out)
