@@ -438,6 +438,7 @@ class PeriodicResult:
     curve: OrbitCurve | None = None
     sweep: Sweep | None = None
     source: Source = field(default_factory=Source)
+    sweep_source: str | None = None
 
     @property
     def stable(self) -> bool:
@@ -467,7 +468,7 @@ class PeriodicResult:
         doc |= {key: point.get(key) for key in keys}
         doc["stable"] = self.stable
         if self.sweep is not None:
-            doc["sweep"] = self.sweep.as_dict()
+            doc["sweep"] = self.sweep.as_dict() | {"source": self.sweep_source}
             doc["points"] = [p.as_dict() for p in self.sweep.points]
             doc["special_points"] = [s.as_dict() for s in self.sweep.special_points]
         return doc
