@@ -85,6 +85,13 @@ EXPECTED = {
     'swash control configs/compressor.toml --omega 600rpm:8000rpm --out out/control-8000 || echo "not controllable"': [
         r"NOT CONTROLLABLE .* fold at 7001\.13 rpm \(θ = 26\.5°, Pc = 5\.59405 bar\)", r"8000 .* 23\.78°, 5\.73505",
         "not controllable"],
+    "swash periodic configs/compressor.toml --omega 3000rpm --out out/periodic": [
+        r"STABLE", r"θ mean over a period .* 15\.284 ", r"ripple θmax − θmin .* 0\.01826", r"0\.763653, 0\.763653",
+        r"mean shaft torque .* 6\.02808", r"torque peak-to-peak .* 1\.86613", r"harmonic order 7 .* 0\.8074",
+        "file out/periodic/periodic.csv: omega,crankcase,theta_mean,theta_min,theta_max,ripple"],
+    "swash periodic configs/compressor.toml --sweep omega --out out/periodic-sweep": [
+        r"STABLE .* stable at all \d{3} points; max \|μ\| = 0\.87", r"0\.8182 at 600 rpm",
+        "file out/periodic-sweep/periodic.csv: omega,crankcase,theta_mean"],
     "swash bifurcate configs/compressor.toml --param crankcase --range 3bar:15bar --omega 8000rpm --theta 0deg:60deg "
     "--out out/pc": [r"fold .* 5\.73505 bar .* 23\.78", "file out/pc/branches.csv: branch,crankcase,theta,stable"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
