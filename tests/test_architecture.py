@@ -1,6 +1,6 @@
 """The package's shape: imports point one way, layers stay light, commands import only what they use.
 
-model ← numerics ← analyses ← io / plots ← api ← cli (each may import the ones to its left);
+model ← numerics ← analyses ← io / plots ← report ← api ← cli (each may import the ones to its left);
 ``swash.errors`` is shared by all. Every import in every module counts, also those inside
 functions, because a lazy import is still a dependency.
 """
@@ -23,8 +23,9 @@ ALLOWED = {
     "analyses": {"model", "numerics", "analyses"},
     "io": {"model", "numerics", "analyses", "io"},
     "plots": {"model", "numerics", "analyses", "plots"},
-    "api": {"model", "numerics", "analyses", "io", "plots", "api"},
-    "cli": {"model", "numerics", "analyses", "io", "plots", "api", "cli"},
+    "report": {"model", "numerics", "analyses", "io", "plots", "report"},
+    "api": {"model", "numerics", "analyses", "io", "plots", "report", "api"},
+    "cli": {"model", "numerics", "analyses", "io", "plots", "report", "api", "cli"},
 }
 THIRD_PARTY = {
     "model": {"numpy"},

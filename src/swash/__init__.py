@@ -22,6 +22,7 @@ _API = {
     "tolerance": "swash.api",
     "cycle": "swash.api",
     "control": "swash.api",
+    "report": "swash.api",
 }
 
 __all__ = sorted(_API)

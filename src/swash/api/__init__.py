@@ -25,9 +25,10 @@ from ..model import Design
 from ..model.parameters import PARAMETERS, SWEEPABLE, default_range, theta_limit
 from .control import control  # the modules and their functions share names: bind the functions
 from .cycle import cycle
+from .report import report
 
-__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "simulate",
-           "stability_map", "tolerance"]
+__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "report",
+           "simulate", "stability_map", "tolerance"]
 
 NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows the branch the bias spring sets; got k = {k:g}"
 

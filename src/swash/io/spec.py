@@ -238,6 +238,7 @@ class Spec(_Table):
     sweep: Sweep | None = None
     gas: Gas | None = None
     _source: str | None = PrivateAttr(None)
+    _written: dict | None = PrivateAttr(None)
 
     @model_validator(mode="after")
     def _one_arm(self) -> "Spec":
@@ -271,6 +272,11 @@ class Spec(_Table):
     def source(self) -> str | None:
         """The file the spec was read from (``<stdin>`` for standard input), if any."""
         return self._source
+
+    @property
+    def written(self) -> dict | None:
+        """The mapping as the file wrote it (numbers and unit strings, before conversion), if read from one."""
+        return self._written
 
     @property
     def arm_length(self) -> float:

@@ -164,6 +164,7 @@ def spec_from_dict(data: dict, label: str = "spec") -> Spec:
     except ValidationError as exc:
         raise SpecError([f"{label}: {_describe(e)}" for e in exc.errors()]) from None
     spec._source = label
+    spec._written = data
     return spec
 
 

@@ -10,13 +10,20 @@ from ..analyses.bifurcation import BifurcationDiagram
 from .common import PRACTICAL_RANGE_DEG, add_displacement_axis, axis_label, display_value, figure, plain, scale, symbol
 
 
-def plot_bifurcation(diagram: BifurcationDiagram, title: str):
-    """θ (deg) against the parameter: stable solid, unstable dashed, special points labelled."""
+def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[float, float] | None = None):
+    """θ (deg) against the parameter: stable solid, unstable dashed, special points labelled.
+
+    The band shaded is the practical range 0-30°, or ``window`` (θ_min, θ_max in rad: an
+    operating window) when given.
+    """
     name = diagram.param
     factor = scale(name)
     fig = figure(figsize=(8.0, 5.5), layout="constrained")
     ax = fig.add_subplot()
-    ax.axhspan(*PRACTICAL_RANGE_DEG, color="0.9", zorder=0, label="practical range 0-30°")
+    band = PRACTICAL_RANGE_DEG if window is None else tuple(math.degrees(t) for t in window)
+    band_label = ("practical range 0-30°" if window is None
+                  else f"operating window {band[0]:.4g}-{band[1]:.4g}°")
+    ax.axhspan(*band, color="0.9", zorder=0, label=band_label)
     for branch in diagram.branches:
         p, th, st = branch.param * factor, np.degrees(branch.theta), branch.stable
         cuts = np.flatnonzero(st[1:] != st[:-1]) + 1
@@ -51,7 +58,7 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str):
 
     if diagram.degenerate:
         handles.append(Line2D([], [], color="tab:purple", linewidth=2.5, alpha=0.5, label="every θ an equilibrium"))
-    handles.append(Patch(color="0.9", label="practical range 0-30°"))
+    handles.append(Patch(color="0.9", label=band_label))
     # below the axes, so that it hides no branch (those on the window's edge included)
     fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=len(handles), frameon=False)
     x_lo, x_hi = diagram.param_range[0] * factor, diagram.param_range[1] * factor
