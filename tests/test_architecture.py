@@ -102,6 +102,8 @@ def command_modules(*args: str) -> set[str]:
     (["check", str(CONFIGS / "table1_delta0.toml")], {"matplotlib"}),
     (["map", str(CONFIGS / "table1_delta1.yaml"), "--x", "lambda:0.5:1.5", "--y", "omega:0rpm:1500rpm",
       "--grid", "5", "--json"], {"matplotlib"}),
+    (["report", "--help"], {"matplotlib", "scipy", "jinja2"}),
+    (["report", str(CONFIGS / "table1_delta0.toml"), "--omega", "5rpm:1rpm"], {"matplotlib", "scipy", "jinja2"}),
 ])
 def test_commands_import_only_what_they_use(args, absent):
     assert command_modules(*args) & absent == set()

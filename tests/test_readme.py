@@ -79,6 +79,13 @@ EXPECTED = {
     "swash cycle configs/compressor.toml --theta 20deg --omega 3000rpm --out out/cycle": [
         r"balance pressure P\*\(θ\) .* 4\.00663", r"mean shaft torque .* 8\.33848", r"indicated power .* 2\.61961",
         r"harmonic order 7 \(n\) .* 0\.9711 / 1\.048", "file out/cycle/cycle.csv: phi,pressure,volume,moment,torque"],
+    'swash report configs/compressor.toml configs/table1_delta1.yaml --out out/report || echo "a design fails"': [
+        r"A/C compressor, 7 pistons .* PASS .* pass .* yes", r"Table 1, frictionless plate .* FAIL .* leaves window",
+        "a design fails", "file out/report/compressor.html: <h1>A/C compressor, 7 pistons</h1>",
+        "file out/report/compressor.html: Pc from <span class=\"num\" data-src=\"control:span.0.crankcase_min\" "
+        "data-unit=\"bar\" data-fmt=\".4g\">4.965</span>",
+        "file out/report/table1_delta1.html: leaves the window at 502.465 rpm",
+        "file out/report/index.html: <a href=\"table1_delta1.html\">Table 1, frictionless plate</a>"],
     "swash control configs/compressor.toml --out out/control": [
         r"CONTROLLABLE .* \+1001\.13", r"600 .* 8\.45572 .* 4\.96526", r"6000 .* 8\.37074 .* 5\.42585",
         "file out/control/control.csv: omega,theta,crankcase,stable,displacement,torque"],

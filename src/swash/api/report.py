@@ -20,6 +20,8 @@ agree by construction. The choices, all written on the page under "What was assu
   settling times, from the check's θ(ω_min) (θ̄ when there is none), with the averaged gas
   moment (`--forcing averaged`, about ten times faster than the pulses) and 501 samples.
 - With ``vary``: `tolerance` with its own defaults (10,000 samples, seed 0, normal spreads).
+- With [gas], and only when `swash.api` exposes `periodic` (the `swash periodic` command, built
+  separately): the periodic orbit at the operating speed, see the PERIODIC HOOK below.
 """
 
 from __future__ import annotations
@@ -270,6 +272,10 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
                                       "of the linearisation (2 % band) and the three revolutions the ripple is "
                                       f"measured over; DOP853 at rtol {RIPPLE_RTOL:g} (simulate's atol){note}"))
 
+    periodic_result = None
+    if d.has_gas:
+        periodic_result = _periodic(spec, label, omega_op, name, line, done, figures, choices, tell)
+
     tell(f"{label}: run-up (simulate)")
     start = _degrees_text(c["theta_at_min"]) if c["theta_at_min"] is not None else None
     start_angle = None if start is None else math.radians(float(start.removesuffix("deg")))
@@ -324,9 +330,63 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
                     envelope=env, dal=dal_row, check=checked, diagram=diagram, run_up=run_up, commands=commands,
                     choices=choices, control=control_result, operating=operating, cycle=cycle_result,
                     ripple=ripple_run, tolerance=tolerance_result, figures=figures,
-                    periodic=None)  # PERIODIC: the section of `swash periodic` goes here when it is linked in
+                    periodic=periodic_result)
     page = build_page(inputs, __version__, date)
     return Report(source, name, render_page(page), inputs.passed, document(inputs))
+
+
+# -- PERIODIC HOOK ---------------------------------------------------------------------------
+# `swash periodic` (the steady periodic orbit of the plate under the cylinders' pulses, with its
+# Floquet multipliers) is being built beside this command. Its section is rendered only when
+# `swash.api` exposes a function `periodic`: then it is called here as `periodic([spec], omega=...)`
+# at the operating speed (crankcase and starting angle left to its own defaults, the spec's Pc and
+# the averaged equilibrium), its result's `as_dict()` is the document of `swash periodic --json`
+# (keys read by swash.report.build.periodic_section, each optional), and `swash.plots.periodic`,
+# when it has a `figure(result)`, draws the figure. Without it the page has no such section and
+# says so under "What was assumed". This is the one place to adapt when the command lands.
+
+def _periodic_function() -> Callable | None:
+    """`swash.api.periodic` when this swash has it, else None."""
+    from .. import api
+
+    function = getattr(api, "periodic", None)
+    return function if callable(function) else None
+
+
+def _periodic_figure() -> Callable | None:
+    """`swash.plots.periodic.figure` when this swash has it, else None."""
+    import importlib
+
+    try:
+        module = importlib.import_module("swash.plots.periodic")
+    except ImportError:
+        return None
+    function = getattr(module, "figure", None)
+    return function if callable(function) else None
+
+
+def _periodic(spec, label, omega_op, name, line, done, figures, choices, tell):
+    """The periodic orbit at the operating speed, or None when `swash.api` has no `periodic`."""
+    from ..report.page import Figure, figure_png
+
+    function = _periodic_function()
+    if function is None:
+        choices.append(("periodic orbit", "not in this swash (`swash periodic` is not installed): the ripple above "
+                                          "is the simulated one"))
+        return None
+    tell(f"{label}: periodic orbit (periodic)")
+    ln = line("periodic", "the periodic orbit at the operating speed and its stability (periodic.png)", "periodic")
+    done("periodic", ln.add("--omega", omega_op).add("--out", f"swash-out/{Path(name).stem}"))
+    result = function([spec], omega=omega_op)
+    result = result[0] if isinstance(result, (list, tuple)) else result
+    draw = _periodic_figure()
+    if draw is not None:
+        figures["periodic"] = Figure(figure_png(draw(result)), "periodic orbit: swash angle and torque over a period",
+                                     "The steady orbit of the plate under the cylinders' pulses at the operating "
+                                     "speed (swash periodic).", "periodic")
+    choices.append(("periodic orbit", f"`swash periodic` at {omega_op.removesuffix('rpm')} rpm with its own defaults "
+                                      "(the spec's Pc, from the averaged equilibrium)"))
+    return result
 
 
 def _write(out: Path, results: list, date: str, command: str | None) -> None:

@@ -8,6 +8,7 @@ temporary one behind.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 from collections.abc import Callable
@@ -69,6 +70,9 @@ def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
             temps.append((Path(tmp), path))
             write(Path(tmp))
             os.chmod(tmp, 0o666 & ~_umask())
+        for tmp, path in temps:  # what would stop a move, found before any target is touched
+            if path.is_dir():
+                raise IsADirectoryError(errno.EISDIR, "a folder is in the way", str(path))
         for tmp, path in temps:
             os.replace(tmp, path)
     except OSError as exc:  # name the output the user asked for, not its temporary twin

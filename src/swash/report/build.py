@@ -56,9 +56,9 @@ class Inputs:
     cycle: Any = None
     ripple: Any = None
     tolerance: Any = None
-    periodic: Section | None = None
-    """PERIODIC: the periodic-orbit section (`swash periodic`), rendered between the ripple and the
-    run-up when given; None leaves it out of the page."""
+    periodic: Any = None
+    """PERIODIC: the result of `swash.api.periodic` (its ``as_dict()`` is `swash periodic --json`),
+    rendered between the ripple and the run-up when given; None leaves it out of the page."""
     figures: dict[str, Figure] = field(default_factory=dict)
 
     @property
@@ -457,6 +457,45 @@ def ripple_section(inputs: Inputs) -> Section:
     return s
 
 
+# -- PERIODIC: the periodic orbit (swash periodic) ---------------------------------------
+
+def periodic_section(inputs: Inputs) -> Section:
+    """The periodic orbit at the operating speed, from `swash periodic --json` (every key optional:
+    a key its document does not have is left out of the table)."""
+    r = inputs.periodic.as_dict()
+    stable = r.get("stable")
+    lead = Markup("The steady orbit of the plate under the cylinders' pulses at the operating speed, by shooting, and "
+                  "its Floquet multipliers: {}.").format(badge(stable, "STABLE", "UNSTABLE"))
+    if r.get("message"):
+        lead += Markup(" {}.").format(str(r["message"]).rstrip("."))
+    s = Section("periodic", "Periodic orbit at the operating point", lead)
+    t = Rows("Periodic orbit", id="periodic-table")
+    rows = [("shaft speed", "omega", "rpm", ".6g", "rpm", ""),
+            ("crankcase Pc", "crankcase", "bar", ".6g", "bar", ""),
+            ("period", "period", "", ".4g", "s", "2π/(n ω)"),
+            ("ripple of θ, peak to peak", "ripple", "deg", ".4g", "deg", "max − min of θ over the orbit"),
+            ("mean θ", "theta_mean", "deg", ".5g", "deg", ""),
+            ("smallest / largest θ", None, "deg", ".5g", "deg", ""),
+            ("averaged equilibrium", "averaged_equilibrium", "deg", ".5g", "deg", "the one the orbit rides around"),
+            ("averaging error", "averaging_error", "deg", ".3g", "deg", "mean θ − averaged equilibrium"),
+            ("largest |μ|", "max_abs_multiplier", "", ".6g", "", "stable when < 1"),
+            ("mean shaft torque", "mean_torque", "", ".6g", "N·m", ""),
+            ("torque peak-to-peak", "torque_peak_to_peak", "", ".6g", "N·m", "")]
+    for quantity, key, unit, fmt, shown_unit, note in rows:
+        if key is None:
+            if r.get("theta_min") is not None and r.get("theta_max") is not None:
+                t.add(quantity, join(_deg(r["theta_min"], "periodic:theta_min", fmt), "/",
+                                     _deg(r["theta_max"], "periodic:theta_max", fmt)), shown_unit, note)
+        elif r.get(key) is not None:
+            t.add(quantity, num(r[key], unit, fmt, f"periodic:{key}"), shown_unit, note)
+    t.add("verdict", badge(stable, "STABLE", "UNSTABLE"), "", r.get("status") or "")
+    s.blocks.append(t)
+    if "periodic" in inputs.figures:
+        s.blocks.append(inputs.figures["periodic"])
+    s.commands.append(inputs.commands["periodic"])
+    return s
+
+
 # -- the run-up -------------------------------------------------------------------------
 
 def run_up_section(inputs: Inputs) -> Section:
@@ -616,7 +655,7 @@ def build_page(inputs: Inputs, version: str, date: str) -> Page:
     sections["assumptions"] = assumptions_section(inputs)
     return Page(title=inputs.source.title, spec_file=inputs.source.file or "–", version=version, date=date,
                 passed=inputs.passed, verdict=verdict_line(inputs), sections=sections,
-                periodic=inputs.periodic)  # PERIODIC: the optional section, placed by the template
+                periodic=None if inputs.periodic is None else periodic_section(inputs))
 
 
 def document(inputs: Inputs) -> dict:
@@ -637,6 +676,7 @@ def document(inputs: Inputs) -> dict:
         "operating_point": None,
         "cycle": None,
         "ripple": None,
+        "periodic": None,
         "run_up": None,
         "tolerance": None,
     }
@@ -663,6 +703,10 @@ def document(inputs: Inputs) -> dict:
     out["run_up"] = {key: r[key] for key in ("omega_profile", "t_end", "theta0", "final_theta", "equilibrium", "settled",
                                              "on_tracked_branch", "branch_lost_speed", "overshoot", "settling_time",
                                              "status")}
+    if inputs.periodic is not None:
+        r = inputs.periodic.as_dict()
+        out["periodic"] = {key: r.get(key) for key in ("stable", "status", "ripple", "theta_mean", "max_abs_multiplier",
+                                                       "mean_torque", "torque_peak_to_peak")}
     if inputs.tolerance is not None:
         t = inputs.tolerance.as_dict()
         out["tolerance"] = {"samples": t["samples"], "seed": t["seed"], "failures": t["failures"],
