@@ -1,6 +1,6 @@
 """The package's shape: imports point one way, layers stay light, commands import only what they use.
 
-model ← numerics ← analyses ← io / plots ← api ← cli (each may import the ones to its left);
+model ← numerics ← analyses ← io / plots ← report ← api ← cli (each may import the ones to its left);
 ``swash.errors`` is shared by all. Every import in every module counts, also those inside
 functions, because a lazy import is still a dependency.
 """
@@ -23,8 +23,9 @@ ALLOWED = {
     "analyses": {"model", "numerics", "analyses"},
     "io": {"model", "numerics", "analyses", "io"},
     "plots": {"model", "numerics", "analyses", "plots"},
-    "api": {"model", "numerics", "analyses", "io", "plots", "api"},
-    "cli": {"model", "numerics", "analyses", "io", "plots", "api", "cli"},
+    "report": {"model", "numerics", "analyses", "io", "plots", "report"},
+    "api": {"model", "numerics", "analyses", "io", "plots", "report", "api"},
+    "cli": {"model", "numerics", "analyses", "io", "plots", "report", "api", "cli"},
 }
 THIRD_PARTY = {
     "model": {"numpy"},
@@ -101,6 +102,8 @@ def command_modules(*args: str) -> set[str]:
     (["check", str(CONFIGS / "table1_delta0.toml")], {"matplotlib"}),
     (["map", str(CONFIGS / "table1_delta1.yaml"), "--x", "lambda:0.5:1.5", "--y", "omega:0rpm:1500rpm",
       "--grid", "5", "--json"], {"matplotlib"}),
+    (["report", "--help"], {"matplotlib", "scipy", "jinja2"}),
+    (["report", str(CONFIGS / "table1_delta0.toml"), "--omega", "5rpm:1rpm"], {"matplotlib", "scipy", "jinja2"}),
 ])
 def test_commands_import_only_what_they_use(args, absent):
     assert command_modules(*args) & absent == set()

@@ -23,6 +23,7 @@ _API = {
     "cycle": "swash.api",
     "control": "swash.api",
     "periodic": "swash.api",
+    "report": "swash.api",
 }
 
 __all__ = sorted(_API)
