@@ -22,7 +22,7 @@ from ..errors import InputError
 from ..io.spec import Spec
 from ..io.spec_files import load_spec
 from ..model import Design
-from ..model.parameters import PARAMETERS, SWEEPABLE, default_range, theta_limit
+from ..model.parameters import DEFAULT_OMEGA_MAX, PARAMETERS, SWEEPABLE, default_range, theta_limit
 from .control import control  # the modules and their functions share names: bind the functions
 from .cycle import cycle
 from .periodic import periodic
@@ -110,6 +110,27 @@ def _speed(value, option: str) -> float | None:
         if problem is not None:
             raise InputError(f"{option} {problem}")
     return w
+
+
+def _gas_design(item, needs_gas: str) -> Design:
+    """The Design of a loaded spec or Design that has a [gas] table (else ``needs_gas`` is the error)."""
+    if not isinstance(item, (Spec, Design)):
+        raise InputError(f"expected a loaded spec or a Design; got {type(item).__name__}")
+    d = _design(item)
+    if not d.has_gas:
+        raise InputError(needs_gas)
+    return d
+
+
+def _operating_speed(item, omega: float | None) -> tuple[float, str]:
+    """The speed of one operating point and where it came from: the option, else the spec's
+    [operating] omega_max, else 1,500 rpm."""
+    operating = item.operating if isinstance(item, Spec) else None
+    if omega is not None:
+        return omega, "option"
+    if operating is not None and operating.omega_max is not None:
+        return operating.omega_max, "spec"
+    return DEFAULT_OMEGA_MAX, "default"
 
 
 def _needs_crankcase(design: Design, command: str, swept: tuple[str, ...] = ()) -> None:

@@ -13,9 +13,7 @@ import math
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..io.spec import Spec
-from ..model import Design
-from ..model.parameters import DEFAULT_OMEGA_MAX, FOLLOWER_THETA_LIMIT, PARAMETERS
+from ..model.parameters import FOLLOWER_THETA_LIMIT, PARAMETERS
 
 if TYPE_CHECKING:
     from ..analyses.cycle import CycleResult
@@ -63,7 +61,7 @@ def cycle(specs, theta, crankcase=None, omega=None, *, samples: int | None = Non
     default 3,600). Every input is checked before any is computed; returns one result per spec.
     """
     from ..analyses.cycle import SAMPLES, one_revolution
-    from . import _about, _design, _source, _speed
+    from . import _about, _gas_design, _operating_speed, _source, _speed
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     th = _theta(theta)
@@ -76,24 +74,14 @@ def cycle(specs, theta, crankcase=None, omega=None, *, samples: int | None = Non
     jobs = []
     for item in items:
         with _about(item):
-            if not isinstance(item, (Spec, Design)):
-                raise InputError(f"expected a loaded spec or a Design; got {type(item).__name__}")
-            d = _design(item)
-            if not d.has_gas:
-                raise InputError(NEEDS_GAS)
+            d = _gas_design(item, NEEDS_GAS)
             if pc is not None:
                 pc_used, pc_source = pc, "option"
             elif d.crankcase is not None:
                 pc_used, pc_source = d.crankcase, "spec"
             else:
                 pc_used, pc_source = None, "balance"
-            operating = item.operating if isinstance(item, Spec) else None
-            if w is not None:
-                w_used, w_source = w, "option"
-            elif operating is not None and operating.omega_max is not None:
-                w_used, w_source = operating.omega_max, "spec"
-            else:
-                w_used, w_source = DEFAULT_OMEGA_MAX, "default"
+            w_used, w_source = _operating_speed(item, w)
         jobs.append((item, d, pc_used, pc_source, w_used, w_source))
     return [one_revolution(d, th, pc_used, w_used, crankcase_source=pc_source, omega_source=w_source,
                            source=_source(item), samples=samples)

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from ..errors import InputError
 from ..io.spec import Spec
 from ..model import Design
-from ..model.parameters import DEFAULT_OMEGA_MAX, PARAMETERS
+from ..model.parameters import PARAMETERS
 
 if TYPE_CHECKING:
     from ..analyses.periodic import PeriodicResult
@@ -115,7 +115,7 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
     from dataclasses import replace
 
     from ..analyses.periodic import periodic_at, periodic_sweep
-    from . import _about, _design, _source, _value
+    from . import _about, _gas_design, _operating_speed, _source, _value
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     w = _value(omega, "--omega", "angular_speed")
@@ -133,18 +133,8 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
     jobs = []
     for item in items:
         with _about(item):
-            if not isinstance(item, (Spec, Design)):
-                raise InputError(f"expected a loaded spec or a Design; got {type(item).__name__}")
-            d = _design(item)
-            if not d.has_gas:
-                raise InputError(NEEDS_GAS)
-            operating = item.operating if isinstance(item, Spec) else None
-            if w is not None:
-                w_used, w_source = w, "option"
-            elif operating is not None and operating.omega_max is not None:
-                w_used, w_source = _positive_speed(operating.omega_max, "[operating] omega_max"), "spec"
-            else:
-                w_used, w_source = DEFAULT_OMEGA_MAX, "default"
+            d = _gas_design(item, NEEDS_GAS)
+            w_used, w_source = _operating_speed(item, w)
             if pc is not None:
                 pc_used, pc_source = pc, "option"
             elif d.crankcase is not None:
