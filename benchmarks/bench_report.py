@@ -1,9 +1,10 @@
 """`swash report` on every bundled TOML spec: the whole command, one fresh interpreter per run.
 
 Prints the wall time of `swash report configs/*.toml --out <tmp>` (three specs: the 7-piston
-compressor with its control curves, cycle and ripple, and the two Table 1 designs; every page
-and the index), the median of a few runs after one to warm the file cache, and its ratio to
-the goal of 10 s. The time of each section, from the progress lines, follows.
+compressor with its control curves, cycle and ripple (the periodic orbit of `swash periodic`),
+and the two Table 1 designs; every page and the index), the median of a few runs after one to
+warm the file cache, and its ratio to the goal of 10 s. The time of each section, from the
+progress lines, follows.
 Run: python benchmarks/bench_report.py
 """
 

@@ -139,13 +139,13 @@ def test_one_page_per_spec_and_an_index_written_though_a_design_fails(reported):
 
 def test_json_is_a_list_with_stable_keys(reported):
     keys = {"file", "name", "html", "passed", "envelope_passed", "controllable", "envelope", "check", "dal",
-            "special_points", "control", "operating_point", "cycle", "ripple", "periodic", "run_up", "tolerance",
-            "commands"}
+            "special_points", "control", "operating_point", "cycle", "ripple", "run_up", "tolerance", "commands"}
     docs = reported["docs"]
     assert [set(d) for d in docs] == [keys, keys]
     gas, plain = docs
     assert gas["name"] == "A/C compressor, 7 pistons" and plain["name"] == HOSTILE_NAME
     assert gas["controllable"] is True and plain["controllable"] is None and plain["control"] is None
+    assert gas["ripple"]["status"] == "stable" and plain["ripple"] is None
     assert plain["envelope_passed"] is False and plain["check"]["reason"] == "leaves_window"
     assert gas["tolerance"]["samples"] == plain["tolerance"]["samples"] == int(SAMPLES)
     assert sorted(plain["tolerance"]["ranking"]) == ["k", "l"] and plain["tolerance"]["fail_fraction"] == 1.0
@@ -160,7 +160,7 @@ def test_page_parses_and_has_every_section_in_order(reported, index, sections):
     html, root = page(reported, index)
     assert html.startswith("<!DOCTYPE html>")
     ids = [s.attrs.get("id") for s in root.find_all("section")]
-    order = ["design", "stability", "control", "cycle", "ripple", "periodic", "run-up", "tolerance", "assumptions"]
+    order = ["design", "stability", "control", "cycle", "ripple", "run-up", "tolerance", "assumptions"]
     assert ids == [s for s in order if s in sections]
     header = root.find_all("header")[0]
     facts = header.content()
@@ -186,7 +186,7 @@ def test_page_parses_and_has_every_section_in_order(reported, index, sections):
         assert "displacement at θ_max = 26.5°" in derived and "150.4" in derived
 
 
-@pytest.mark.parametrize("index, figures", [(0, ["bifurcate", "control", "cycle", "run-up", "tolerance"]),
+@pytest.mark.parametrize("index, figures", [(0, ["bifurcate", "control", "cycle", "ripple", "run-up", "tolerance"]),
                                             (1, ["bifurcate", "run-up", "tolerance"])])
 def test_every_figure_is_embedded_at_its_size(reported, index, figures):
     _, root = page(reported, index)
@@ -343,7 +343,7 @@ def test_the_page_renders_in_a_browser(reported, tmp_path):
     found = re.search(r'<pre id="measured">(.*?)</pre>', done.stdout, re.S)
     assert found, done.stderr[-2000:]
     measured = json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&"))
-    assert sorted(m["cmd"] for m in measured) == ["bifurcate", "control", "cycle", "run-up", "tolerance"]
+    assert sorted(m["cmd"] for m in measured) == ["bifurcate", "control", "cycle", "ripple", "run-up", "tolerance"]
     for m in measured:
         assert m["complete"] and m["natural"][0] >= 600 and m["natural"][1] >= 300, m
         width, height = m["shown"]
@@ -432,36 +432,73 @@ def test_progress_lines_on_a_terminal_and_exit_0(tmp_path):
     assert (tmp_path / "table1_delta0.html").is_file() and not (tmp_path / "index.html").exists()
 
 
-# -- the optional periodic section ----------------------------------------------------------
+# -- the ripple: the periodic orbit of `swash periodic` --------------------------------------
 
-class FakeOrbit:
-    def as_dict(self):
-        return {"omega": 200 * math.pi, "crankcase": 6.5e5, "period": 2 * math.pi / (7 * 200 * math.pi),
-                "ripple": 7.5e-5, "theta_mean": 0.24933, "theta_min": 0.2493, "theta_max": 0.24937, "stable": True,
-                "status": "stable", "message": "converged", "max_abs_multiplier": 0.61}
+def section(root: Node, name: str) -> Node:
+    (found,) = [n for n in root.find_all("section") if n.attrs.get("id") == name]
+    return found
 
 
-def test_the_periodic_section_appears_only_when_the_api_has_periodic(monkeypatch):
+def test_the_ripple_is_the_periodic_orbit_of_swash_periodic(reported):
+    gas = reported["docs"][0]
+    line = gas["commands"]["ripple"]
+    assert shlex.split(line) == ["swash", "periodic", str(COMPRESSOR), "--omega", "6000rpm", "--out",
+                                 "swash-out/compressor"]
+    done = subprocess.run([sys.executable, "-m", "swash", *shlex.split(line)[1:-2], "--json"], capture_output=True,
+                          text=True, timeout=120, env=dict(os.environ, PYTHONPATH=os.pathsep.join(
+                              [str(ROOT / "src"), os.environ.get("PYTHONPATH", "")])))
+    assert done.returncode == 0, done.stderr  # a stable orbit
+    (orbit,) = json.loads(done.stdout)
+    assert gas["ripple"] == {key: orbit[key] for key in gas["ripple"]}
+    assert orbit["status"] == "stable" and orbit["omega"] == gas["operating_point"]["omega"]
+    assert math.degrees(orbit["ripple"]) == pytest.approx(0.0043, abs=5e-5)
+    _, root = page(reported, 0)
+    ripple = section(root, "ripple")
+    shown = {}
+    for span in ripple.find_all("span"):
+        if span.attrs.get("data-src", "").startswith("ripple:"):
+            path, unit, fmt = span.attrs["data-src"].split(":", 1)[1], span.attrs["data-unit"], span.attrs["data-fmt"]
+            value = lookup(orbit, path)
+            assert span.content() == format(value * FACTORS[unit] if unit else value, fmt), path
+            shown[path] = span.content()
+    n = 7
+    harmonics = [f"{kind}_harmonics.{i}.amplitude" for kind in ("theta", "torque") for i in range(3)]
+    assert [orbit["theta_harmonics"][i]["order"] for i in range(3)] == [n, 2 * n, 3 * n]
+    for key in ["ripple", "theta_mean", "theta_min", "theta_max", "averaged_equilibrium", "averaging_error",
+                "max_abs_multiplier", "multipliers.0.0", "multipliers.0.1", "multipliers.1.0", "multipliers.1.1",
+                "mean_torque", "torque_peak_to_peak", *harmonics]:
+        assert key in shown, key
+    text = ripple.content()
+    assert "STABLE" in text and orbit["message"] in text
+    assert [f.attrs["data-cmd"] for f in ripple.find_all("figure")] == ["ripple"]
+    assert [p.content() for p in ripple.find_all("pre")] == [line]
+    assert "simulate" not in line and "--forcing cycle" not in root.content()
+    index = parse((reported["out"] / "index.html").read_text(encoding="utf-8"))
+    cells = [[td.content() for td in tr.find_all("td")] for tr in index.find_all("tr") if tr.find_all("td")]
+    assert cells[0][7] == f"{math.degrees(orbit['ripple']):.4g}" and cells[1][7] == "–"
+
+
+def test_without_an_orbit_the_ripple_says_why_and_the_verdict_is_the_checks(tmp_path, monkeypatch):
     from swash import api, load_spec
-    module = importlib.import_module("swash.api.report")  # the module (swash.api.report is bound to the function)
 
-    spec = load_spec(COMPRESSOR)
-    monkeypatch.setattr(module, "RIPPLE_SETTLING", 0.05)  # short runs: this test is about the section only
-    monkeypatch.setattr(module, "RUN_UP_MAX_RAMP", 0.05)
-    assert not hasattr(api, "periodic") or pytest.skip("swash.api has periodic: its own tests cover the section")
-    calls = []
-    monkeypatch.setattr(api, "periodic", lambda specs, omega=None: calls.append(omega) or [FakeOrbit()],
-                        raising=False)
-    (with_it,) = api.report(spec)
-    monkeypatch.delattr(api, "periodic")
-    root = parse(with_it.html)
-    ids = [s.attrs["id"] for s in root.find_all("section")]
-    assert ids.index("ripple") < ids.index("periodic") < ids.index("run-up")
-    assert calls == ["6000rpm"]
-    assert with_it.document["periodic"]["max_abs_multiplier"] == 0.61
-    assert with_it.document["commands"]["periodic"].startswith("swash periodic ")
-    ripple = [s for s in root.find_all("span") if s.attrs.get("data-src") == "periodic:ripple"]
-    assert ripple[0].content() == format(7.5e-5 * FACTORS["deg"], ".4g")
+    module = importlib.import_module("swash.api.report")  # the module (swash.api.report is bound to the function)
+    monkeypatch.setattr(module, "RUN_UP_MAX_RAMP", 0.05)  # a short run-up: this test is about the ripple only
+    spec_file = tmp_path / "low.toml"
+    spec_file.write_text(COMPRESSOR.read_text(encoding="utf-8").replace('crankcase = "6.5 bar"', 'crankcase = "5 bar"'),
+                         encoding="utf-8")
+    (result,) = api.report(load_spec(spec_file))
+    doc = result.document
+    assert doc["ripple"]["status"] == "no_equilibrium" and doc["ripple"]["ripple"] is None
+    assert result.passed is False and doc["envelope_passed"] is False  # failed by the check, not by the orbit
+    root = parse(result.html)
+    ripple = section(root, "ripple")
+    text = ripple.content()
+    assert "NO AVERAGED EQUILIBRIUM" in text and doc["ripple"]["message"].rstrip(".") in text
+    assert not ripple.find_all("figure") and not ripple.find_all("table")
+    assert not [s for s in ripple.find_all("span") if "data-src" in s.attrs]
+    assert [p.content() for p in ripple.find_all("pre")] == [doc["commands"]["ripple"]]
+    verdict = root.find_all(id="verdict")[0].content()
+    assert "FAILS" in verdict and "orbit" not in verdict
 
 
 def test_jinja2_and_the_templates_are_part_of_the_package():

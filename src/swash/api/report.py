@@ -13,15 +13,15 @@ agree by construction. The choices, all written on the page under "What was assu
   operating equilibrium θ(ω_max), rounded to 0.01° (the hardest point of the envelope: the
   highest power, and where the check's verdict is read), at the spec's Pc. When the check finds
   no equilibrium at ω_max, θ is the middle of the window. The cycle is `cycle` there; the ripple
-  a `simulate --forcing cycle` run at that speed from θ at rest, lasting 2.5 settling times of
-  the linearisation (2 % band) plus the three revolutions it is measured over, at rtol 1e-6.
+  is `periodic` at ω_max and the spec's Pc with its own defaults: the steady periodic orbit under
+  the cylinders' pulses, shot from the averaged equilibrium, with its Floquet multipliers (about
+  30 ms; no time simulation). Its stability is the section's verdict, shown there and in the
+  index; it is not part of the page's verdict (the envelope check and controllability).
 - The **run-up** is a linear ramp from ω_min to ω_max lasting as long as `simulate`'s
   whole-run ramp (20 settling times at ω_max), then held at ω_max for `simulate`'s default five
   settling times, from the check's θ(ω_min) (θ̄ when there is none), with the averaged gas
   moment (`--forcing averaged`, about ten times faster than the pulses) and 501 samples.
 - With ``vary``: `tolerance` with its own defaults (10,000 samples, seed 0, normal spreads).
-- With [gas], and only when `swash.api` exposes `periodic` (the `swash periodic` command, built
-  separately): the periodic orbit at the operating speed, see the PERIODIC HOOK below.
 """
 
 from __future__ import annotations
@@ -46,17 +46,6 @@ __all__ = ["report"]
 
 THETA_DECIMALS = 2
 """The operating angle and the run-up's start are rounded to 0.01° (written as options on the page)."""
-RIPPLE_SETTLING = 2.5
-"""The ripple run lasts this many 2 % settling times before the revolutions it is measured over."""
-RIPPLE_REVOLUTIONS = 3
-"""simulate measures the ripple over the last three revolutions."""
-RIPPLE_MAX_REVOLUTIONS = 60
-"""At most this many revolutions of settling before them (each costs the pulses of n cylinders)."""
-RIPPLE_RTOL = 1e-6
-"""The ripple run's relative tolerance (simulate's 1e-8 gives the same ripple to eight digits on the bundled
-compressor, in a third more time)."""
-RIPPLE_UNDAMPED = 0.1
-"""[s] of settling when the plate has no damping (the ripple then includes the start's transient)."""
 RUN_UP_SAMPLES = 501
 RUN_UP_MAX_RAMP = 60.0
 """[s]: the longest run-up ramp (a slow-settling design is ramped at most this long)."""
@@ -152,7 +141,7 @@ def report(specs, omega=None, theta=None, vary=None, samples: int = 10_000, seed
 def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, seed, distribution, date, tell) -> Report:
     """Run the analyses of one spec and build its page."""
     from .. import __version__
-    from ..analyses.equilibria import linear_settling_time, whole_run_ramp
+    from ..analyses.equilibria import whole_run_ramp
     from ..io.spec import Spec
     from ..report import Report
     from ..report.build import Inputs, OperatingPoint, build_page, document
@@ -160,6 +149,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     from . import bifurcate, check, dal, simulate, tolerance
     from .control import control
     from .cycle import cycle
+    from .periodic import periodic
 
     path = "-" if source.file in ("<stdin>", "-") else (source.file or "SPEC")
     label = source.file or source.title
@@ -209,7 +199,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     choices.append(("bifurcation diagram", f"ω over the envelope's speeds ({speeds}); θ over the model's range, "
                                            f"{math.degrees(low):.3g}° to {math.degrees(high):.3g}°"))
 
-    control_result = operating = cycle_result = ripple_run = None
+    control_result = operating = cycle_result = orbit = None
     if d.has_gas:
         tell(f"{label}: control curves")
         ln = envelope_options(line("control", "the control curves at five speeds (control.png)", "control"))
@@ -248,33 +238,24 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
                                            "crankcase pressure (the top speed: the highest power, and where the check's "
                                            "verdict is read)"))
 
-        tell(f"{label}: ripple (simulate --forcing cycle)")
-        settle = linear_settling_time(d, cycle_result.omega, cycle_result.theta)
-        revolution = 2.0 * math.pi / cycle_result.omega
-        note = ""
-        if settle is None:
-            settling = RIPPLE_UNDAMPED
-            note = "; the plate has no damping or no stable equilibrium there, so the start's transient stays in the ripple"
-        else:
-            settling = RIPPLE_SETTLING * settle
-        if settling > RIPPLE_MAX_REVOLUTIONS * revolution:
-            settling = RIPPLE_MAX_REVOLUTIONS * revolution
-            note = (f"; capped at {RIPPLE_MAX_REVOLUTIONS} revolutions of settling, shorter than "
-                    f"{RIPPLE_SETTLING:g} settling times: the ripple may include the start's transient")
-        t_end = _seconds_text(settling + RIPPLE_REVOLUTIONS * revolution)
-        ln = line("ripple", "the ripple under the cylinders' pulses (the row's `ripple`)", "simulate")
-        done("ripple", ln.add("--omega", omega_op).add("--theta0", theta_op).add("--t-end", t_end)
-             .add("--forcing", "cycle").add("--rtol", f"{RIPPLE_RTOL:g}")
-             .add("--out", f"swash-out/{Path(name).stem}/ripple"))
-        (ripple_run,) = simulate([spec], omega_op, t_end=t_end, theta0=theta_op, forcing="cycle", rtol=RIPPLE_RTOL)
-        choices.append(("ripple run", f"{omega_op.removesuffix('rpm')} rpm held from θ = {theta_op.removesuffix('deg')}° "
-                                      f"at rest for {t_end.removesuffix('s')} s: {RIPPLE_SETTLING:g} settling times "
-                                      "of the linearisation (2 % band) and the three revolutions the ripple is "
-                                      f"measured over; DOP853 at rtol {RIPPLE_RTOL:g} (simulate's atol){note}"))
+        tell(f"{label}: ripple (periodic orbit)")
+        ln = line("ripple", "the periodic orbit at the operating speed: its ripple, torque and Floquet multipliers "
+                            "(periodic.png)", "periodic")
+        done("ripple", ln.add("--omega", omega_op).add("--out", f"swash-out/{Path(name).stem}"))
+        (orbit,) = periodic([spec], omega=omega_op)
+        if orbit.found:
+            from ..plots.periodic import figure as periodic_figure
 
-    periodic_result = None
-    if d.has_gas:
-        periodic_result = _periodic(spec, label, omega_op, name, line, done, figures, choices, tell)
+            figures["ripple"] = Figure(
+                figure_png(periodic_figure(orbit)), "periodic orbit: swash angle and shaft torque over one period, "
+                "and the Floquet multipliers",
+                "θ over one period of the pulses (360°/n of shaft angle) with its mean, the averaged equilibrium and "
+                "the extremes; the shaft torque with its mean; right, the Floquet multipliers in the complex plane "
+                "with the unit circle.", "ripple")
+        choices.append(("ripple", f"`swash periodic` at {omega_op.removesuffix('rpm')} rpm and the spec's Pc, with "
+                                  "its own defaults: the periodic orbit under the cylinders' pulses, shot from the "
+                                  "averaged equilibrium (θ' = 0) to 1e-12, stable when every Floquet |μ| < 1; its "
+                                  "verdict is the section's and the index's, not part of the page's"))
 
     tell(f"{label}: run-up (simulate)")
     start = _degrees_text(c["theta_at_min"]) if c["theta_at_min"] is not None else None
@@ -329,64 +310,9 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     inputs = Inputs(source=source, design=d, written=spec.written if isinstance(spec, Spec) else None, spec=spec,
                     envelope=env, dal=dal_row, check=checked, diagram=diagram, run_up=run_up, commands=commands,
                     choices=choices, control=control_result, operating=operating, cycle=cycle_result,
-                    ripple=ripple_run, tolerance=tolerance_result, figures=figures,
-                    periodic=periodic_result)
+                    ripple=orbit, tolerance=tolerance_result, figures=figures)
     page = build_page(inputs, __version__, date)
     return Report(source, name, render_page(page), inputs.passed, document(inputs))
-
-
-# -- PERIODIC HOOK ---------------------------------------------------------------------------
-# `swash periodic` (the steady periodic orbit of the plate under the cylinders' pulses, with its
-# Floquet multipliers) is being built beside this command. Its section is rendered only when
-# `swash.api` exposes a function `periodic`: then it is called here as `periodic([spec], omega=...)`
-# at the operating speed (crankcase and starting angle left to its own defaults, the spec's Pc and
-# the averaged equilibrium), its result's `as_dict()` is the document of `swash periodic --json`
-# (keys read by swash.report.build.periodic_section, each optional), and `swash.plots.periodic`,
-# when it has a `figure(result)`, draws the figure. Without it the page has no such section and
-# says so under "What was assumed". This is the one place to adapt when the command lands.
-
-def _periodic_function() -> Callable | None:
-    """`swash.api.periodic` when this swash has it, else None."""
-    from .. import api
-
-    function = getattr(api, "periodic", None)
-    return function if callable(function) else None
-
-
-def _periodic_figure() -> Callable | None:
-    """`swash.plots.periodic.figure` when this swash has it, else None."""
-    import importlib
-
-    try:
-        module = importlib.import_module("swash.plots.periodic")
-    except ImportError:
-        return None
-    function = getattr(module, "figure", None)
-    return function if callable(function) else None
-
-
-def _periodic(spec, label, omega_op, name, line, done, figures, choices, tell):
-    """The periodic orbit at the operating speed, or None when `swash.api` has no `periodic`."""
-    from ..report.page import Figure, figure_png
-
-    function = _periodic_function()
-    if function is None:
-        choices.append(("periodic orbit", "not in this swash (`swash periodic` is not installed): the ripple above "
-                                          "is the simulated one"))
-        return None
-    tell(f"{label}: periodic orbit (periodic)")
-    ln = line("periodic", "the periodic orbit at the operating speed and its stability (periodic.png)", "periodic")
-    done("periodic", ln.add("--omega", omega_op).add("--out", f"swash-out/{Path(name).stem}"))
-    result = function([spec], omega=omega_op)
-    result = result[0] if isinstance(result, (list, tuple)) else result
-    draw = _periodic_figure()
-    if draw is not None:
-        figures["periodic"] = Figure(figure_png(draw(result)), "periodic orbit: swash angle and torque over a period",
-                                     "The steady orbit of the plate under the cylinders' pulses at the operating "
-                                     "speed (swash periodic).", "periodic")
-    choices.append(("periodic orbit", f"`swash periodic` at {omega_op.removesuffix('rpm')} rpm with its own defaults "
-                                      "(the spec's Pc, from the averaged equilibrium)"))
-    return result
 
 
 def _write(out: Path, results: list, date: str, command: str | None) -> None:
@@ -412,7 +338,7 @@ def _index_row(r) -> dict:
     doc = r.document
     c = doc["check"] | {"passed": doc["envelope_passed"], "envelope": doc["envelope"]}
     k = doc["control"]
-    ripple = (doc["ripple"] or {}).get("ripple")
+    orbit = doc["ripple"]
     tol = doc["tolerance"]
     return {
         "href": r.name, "title": r.source.title, "file": r.source.file or "–", "passed": r.passed,
@@ -422,6 +348,8 @@ def _index_row(r) -> dict:
         ("controllable" if doc["controllable"] else control_failure(k | {"controllable": False})),
         "theta_at_max": "–" if c["theta_at_max"] is None else f"{math.degrees(c['theta_at_max']):.4g}",
         "margin": "–" if c["margin"] is None else f"{c['margin'] / RPM:+.6g}",
-        "ripple": "–" if ripple is None else f"{math.degrees(ripple):.4g}",
+        "ripple": "–" if orbit is None else ("no orbit" if orbit["ripple"] is None else
+                                             f"{math.degrees(orbit['ripple']):.4g}" + ("" if orbit["stable"] else
+                                                                                       " (unstable)")),
         "fail_fraction": "–" if tol is None else f"{100 * tol['fail_fraction']:.4g}",
     }

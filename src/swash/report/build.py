@@ -55,10 +55,9 @@ class Inputs:
     operating: OperatingPoint | None = None
     cycle: Any = None
     ripple: Any = None
+    """The periodic orbit at the operating speed, the result of `swash.api.periodic` (its
+    ``as_dict()`` is `swash periodic --json`): the ripple section (None without [gas])."""
     tolerance: Any = None
-    periodic: Any = None
-    """PERIODIC: the result of `swash.api.periodic` (its ``as_dict()`` is `swash periodic --json`),
-    rendered between the ripple and the run-up when given; None leaves it out of the page."""
     figures: dict[str, Figure] = field(default_factory=dict)
 
     @property
@@ -71,7 +70,8 @@ class Inputs:
 
     @property
     def passed(self) -> bool:
-        """The verdict of the page: the envelope check passes and, with [gas], the stroke is controllable."""
+        """The verdict of the page: the envelope check passes and, with [gas], the stroke is controllable
+        (the periodic orbit's stability is its section's verdict, not the page's)."""
         return bool(self.check.passed) and self.controllable is not False
 
 
@@ -437,62 +437,92 @@ def cycle_section(inputs: Inputs) -> Section:
     return s
 
 
+STATUS_WORDS = {"stable": "STABLE", "unstable": "UNSTABLE", "not_found": "NO ORBIT FOUND",
+                "no_equilibrium": "NO AVERAGED EQUILIBRIUM"}
+RIPPLE_KEYS = ("status", "found", "stable", "message", "omega", "crankcase", "period", "ripple", "theta_mean",
+               "theta_min", "theta_max", "averaged_equilibrium", "averaging_error", "multipliers",
+               "max_abs_multiplier", "natural_frequency", "mean_torque", "torque_min", "torque_max",
+               "torque_peak_to_peak", "indicated_power")
+"""The keys of `swash periodic --json` in the report's --json (its ``ripple``)."""
+
+
+def _src(key: str) -> str:
+    return f"ripple:{key}"
+
+
 def ripple_section(inputs: Inputs) -> Section:
+    """The ripple at the operating speed: the periodic orbit of `swash periodic` (the same command line,
+    the same numbers), or, when there is none, why."""
     r = inputs.ripple.as_dict()
-    op = inputs.operating
-    lead = Markup("The swash angle under the cylinders' pulses (<code>--forcing cycle</code>) at the operating "
-                  "speed, from a run that starts at θ = {}°: the ripple is max − min of θ over its last three "
-                  "revolutions.").format(op.theta_text.removesuffix("deg"))
-    s = Section("ripple", "Ripple at the operating point", lead)
-    t = Rows("Ripple", id="ripple-table")
-    t.add("ripple of θ, peak to peak", _deg(r["ripple"], "ripple:ripple", ".4g"), "deg",
-          f"{inputs.design.n} pulses per revolution")
-    t.add("shaft speed", _rpm(r["omega_final"], "ripple:omega_final"), "rpm", "")
-    t.add("averaged equilibrium", _deg(r["equilibrium"], "ripple:equilibrium", ".5g"), "deg",
-          "the one the ripple rides around")
-    t.add("θ at the end", _deg(r["final_theta"], "ripple:final_theta", ".5g"), "deg", "")
-    t.add("run length", num(r["t_end"], "", ".4g", "ripple:t_end"), "s", _run_text(r))
+    n = inputs.design.n
+    verdict = badge(r["stable"], "STABLE", STATUS_WORDS.get(r["status"], r["status"]))
+    where = Markup("ω = {} rpm, Pc = {} bar").format(_rpm(r["omega"], _src("omega")),
+                                                      _bar(r["crankcase"], _src("crankcase")))
+    title = "Ripple: the periodic orbit at the operating point"
+    if not r["found"]:
+        lead = Markup("{}: no periodic orbit of the plate under the cylinders' pulses at the operating speed, so no "
+                      "ripple to show. <code>swash periodic</code> says: {}. This verdict is the section's own: the "
+                      "page's, in its header, is the envelope check and controllability.").format(verdict, str(r["message"]).rstrip("."))
+        s = Section("ripple", title, lead)
+        s.commands.append(inputs.commands["ripple"])
+        return s
+    lead = Markup("{}: the steady periodic orbit of the plate under the cylinders' pulses at {} (the operating speed), "
+                  "found by shooting from the averaged equilibrium: θ swings {}° peak to peak about {}°, and its "
+                  "largest Floquet multiplier has |μ| = {}. This verdict is the section's own: the page's, in its "
+                  "header, is the envelope check and controllability.").format(
+        verdict, where, _deg(r["ripple"], _src("ripple")), _deg(r["theta_mean"], _src("theta_mean"), ".7g"),
+        num(r["max_abs_multiplier"], "", ".4g", _src("max_abs_multiplier")))
+    s = Section("ripple", title, lead)
+    t = Rows("The periodic orbit", id="ripple-table")
+    t.add("ripple of θ, peak to peak", _deg(r["ripple"], _src("ripple")), "deg",
+          f"max − min of θ over the orbit; {n} pulses per revolution")
+    t.add("mean θ", _deg(r["theta_mean"], _src("theta_mean"), ".7g"), "deg", "over one period")
+    t.add("smallest / largest θ", join(_deg(r["theta_min"], _src("theta_min"), ".7g"), "/",
+                                       _deg(r["theta_max"], _src("theta_max"), ".7g")), "deg",
+          "located on the dense output")
+    c = inputs.check.as_dict()
+    t.add("averaged equilibrium", _deg(r["averaged_equilibrium"], _src("averaged_equilibrium"), ".7g"), "deg",
+          Markup("the orbit's start (the check's θ at ω_max: {}°)").format(
+              _deg(c["theta_at_max"], "check:theta_at_max", ".7g")) if c["theta_at_max"] is not None
+          else "the orbit's start")
+    t.add("averaging error", _deg(r["averaging_error"], _src("averaging_error"), ".3g"), "deg",
+          "mean θ − averaged equilibrium (falls like 1/ω²)")
+    t.add("largest |μ|", num(r["max_abs_multiplier"], "", ".6g", _src("max_abs_multiplier")), "",
+          "of the Floquet multipliers: stable when every |μ| < 1")
+    t.add("verdict", verdict, "", r["message"])
+    t.add("period", num(r["period"], "", ".4g", _src("period")), "s", "2π/(nω)")
+    if r["natural_frequency"] is not None:
+        t.add("natural frequency of the plate", num(r["natural_frequency"], "", ".4g", _src("natural_frequency")),
+              "rad/s", Markup("√(f_θ/M2) at the averaged equilibrium; the pulses come at nω = {} times it").format(
+                  num(n * r["omega"] / r["natural_frequency"], "", ".3g")))
+    t.add("mean shaft torque", num(r["mean_torque"], "", ".6g", _src("mean_torque")), "N·m", "over the orbit")
+    t.add("torque peak-to-peak", num(r["torque_peak_to_peak"], "", ".6g", _src("torque_peak_to_peak")), "N·m",
+          join("from", num(r["torque_min"], "", ".6g", _src("torque_min")), "to",
+               num(r["torque_max"], "", ".6g", _src("torque_max"))))
+    t.add("indicated power", num(r["indicated_power"], "kW", ".6g", _src("indicated_power")), "kW", "")
     s.blocks.append(t)
+    mu = Grid("Floquet multipliers (the eigenvalues of the monodromy matrix)", ["multiplier", "Re μ", "Im μ", "|μ|"],
+              id="ripple-multipliers")
+    for i, (re, im) in enumerate(r["multipliers"]):
+        mu.rows.append([f"μ{i + 1}", num(re, "", ".6g", _src(f"multipliers.{i}.0")),
+                        num(im, "", ".6g", _src(f"multipliers.{i}.1")), num(math.hypot(re, im), "", ".6g")])
+    s.blocks.append(mu)
+    h = Grid("Harmonics of the orbit (orders n, 2n, 3n of the shaft speed)",
+             ["order", "θ amplitude [deg]", "torque amplitude [N·m]"], id="ripple-harmonics", left=0)
+    theta_h = {x["order"]: i for i, x in enumerate(r["theta_harmonics"])}
+    torque_h = {x["order"]: i for i, x in enumerate(r["torque_harmonics"])}
+    for order in (n, 2 * n, 3 * n):
+        i, j = theta_h.get(order), torque_h.get(order)
+        h.rows.append([
+            num(order, "", "d"),
+            "–" if i is None else _deg(r["theta_harmonics"][i]["amplitude"], _src(f"theta_harmonics.{i}.amplitude"),
+                                       ".4g"),
+            "–" if j is None else num(r["torque_harmonics"][j]["amplitude"], "", ".4g",
+                                      _src(f"torque_harmonics.{j}.amplitude")),
+        ])
+    s.blocks.append(h)
+    s.blocks.append(inputs.figures["ripple"])
     s.commands.append(inputs.commands["ripple"])
-    return s
-
-
-# -- PERIODIC: the periodic orbit (swash periodic) ---------------------------------------
-
-def periodic_section(inputs: Inputs) -> Section:
-    """The periodic orbit at the operating speed, from `swash periodic --json` (every key optional:
-    a key its document does not have is left out of the table)."""
-    r = inputs.periodic.as_dict()
-    stable = r.get("stable")
-    lead = Markup("The steady orbit of the plate under the cylinders' pulses at the operating speed, by shooting, and "
-                  "its Floquet multipliers: {}.").format(badge(stable, "STABLE", "UNSTABLE"))
-    if r.get("message"):
-        lead += Markup(" {}.").format(str(r["message"]).rstrip("."))
-    s = Section("periodic", "Periodic orbit at the operating point", lead)
-    t = Rows("Periodic orbit", id="periodic-table")
-    rows = [("shaft speed", "omega", "rpm", ".6g", "rpm", ""),
-            ("crankcase Pc", "crankcase", "bar", ".6g", "bar", ""),
-            ("period", "period", "", ".4g", "s", "2π/(n ω)"),
-            ("ripple of θ, peak to peak", "ripple", "deg", ".4g", "deg", "max − min of θ over the orbit"),
-            ("mean θ", "theta_mean", "deg", ".5g", "deg", ""),
-            ("smallest / largest θ", None, "deg", ".5g", "deg", ""),
-            ("averaged equilibrium", "averaged_equilibrium", "deg", ".5g", "deg", "the one the orbit rides around"),
-            ("averaging error", "averaging_error", "deg", ".3g", "deg", "mean θ − averaged equilibrium"),
-            ("largest |μ|", "max_abs_multiplier", "", ".6g", "", "stable when < 1"),
-            ("mean shaft torque", "mean_torque", "", ".6g", "N·m", ""),
-            ("torque peak-to-peak", "torque_peak_to_peak", "", ".6g", "N·m", "")]
-    for quantity, key, unit, fmt, shown_unit, note in rows:
-        if key is None:
-            if r.get("theta_min") is not None and r.get("theta_max") is not None:
-                t.add(quantity, join(_deg(r["theta_min"], "periodic:theta_min", fmt), "/",
-                                     _deg(r["theta_max"], "periodic:theta_max", fmt)), shown_unit, note)
-        elif r.get(key) is not None:
-            t.add(quantity, num(r[key], unit, fmt, f"periodic:{key}"), shown_unit, note)
-    t.add("verdict", badge(stable, "STABLE", "UNSTABLE"), "", r.get("status") or "")
-    s.blocks.append(t)
-    if "periodic" in inputs.figures:
-        s.blocks.append(inputs.figures["periodic"])
-    s.commands.append(inputs.commands["periodic"])
     return s
 
 
@@ -613,10 +643,15 @@ MODEL_NOTES = [
      "Pc enters the averaged equilibrium linearly: the curve is explicit in θ; controllable when it falls strictly "
      "and stays in [Ps, Pd] at every speed."),
     ("The cycle forcing in time", "docs/model.md#the-cycle-forcing-in-time",
-     "The ripple run integrates the moment of every cylinder through the revolution, steps ending on the kinks."),
+     "The instantaneous moment of every cylinder through the revolution, with kinks at the dead centres and the "
+     "valve openings."),
+    ("Periodic orbits and Floquet stability", "docs/model.md#periodic-orbits-and-floquet-stability",
+     "The ripple is the T = 2π/(nω)-periodic orbit under the pulses, by shooting (Newton on the map over one "
+     "period, the monodromy matrix beside it); stable when every Floquet multiplier has |μ| < 1."),
 ]
 """The sections of the model notes a report rests on: (title, where, what it says in one line)."""
-GAS_NOTES = {"Gas forces", "Equilibria with gas", "The control curve", "The cycle forcing in time"}
+GAS_NOTES = {"Gas forces", "Equilibria with gas", "The control curve", "The cycle forcing in time",
+             "Periodic orbits and Floquet stability"}
 
 
 def assumptions_section(inputs: Inputs) -> Section:
@@ -654,8 +689,7 @@ def build_page(inputs: Inputs, version: str, date: str) -> Page:
         sections["tolerance"] = tolerance_section(inputs)
     sections["assumptions"] = assumptions_section(inputs)
     return Page(title=inputs.source.title, spec_file=inputs.source.file or "–", version=version, date=date,
-                passed=inputs.passed, verdict=verdict_line(inputs), sections=sections,
-                periodic=None if inputs.periodic is None else periodic_section(inputs))
+                passed=inputs.passed, verdict=verdict_line(inputs), sections=sections)
 
 
 def document(inputs: Inputs) -> dict:
@@ -676,7 +710,6 @@ def document(inputs: Inputs) -> dict:
         "operating_point": None,
         "cycle": None,
         "ripple": None,
-        "periodic": None,
         "run_up": None,
         "tolerance": None,
     }
@@ -697,16 +730,11 @@ def document(inputs: Inputs) -> dict:
                                                 "indicated_power", "volumetric_efficiency", "displacement")}
     if inputs.ripple is not None:
         r = inputs.ripple.as_dict()
-        out["ripple"] = {key: r[key] for key in ("ripple", "omega_final", "equilibrium", "final_theta", "t_end",
-                                                 "status")}
+        out["ripple"] = {key: r[key] for key in RIPPLE_KEYS}
     r = inputs.run_up.as_dict()
     out["run_up"] = {key: r[key] for key in ("omega_profile", "t_end", "theta0", "final_theta", "equilibrium", "settled",
                                              "on_tracked_branch", "branch_lost_speed", "overshoot", "settling_time",
                                              "status")}
-    if inputs.periodic is not None:
-        r = inputs.periodic.as_dict()
-        out["periodic"] = {key: r.get(key) for key in ("stable", "status", "ripple", "theta_mean", "max_abs_multiplier",
-                                                       "mean_torque", "torque_peak_to_peak")}
     if inputs.tolerance is not None:
         t = inputs.tolerance.as_dict()
         out["tolerance"] = {"samples": t["samples"], "seed": t["seed"], "failures": t["failures"],

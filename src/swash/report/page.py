@@ -174,16 +174,10 @@ class Page:
     verdict: list[Markup]
     sections: dict[str, Section]
     """By id; the template places each one (and leaves out those that are absent)."""
-    periodic: Section | None = None
-    """The periodic-orbit section (``swash periodic``), rendered only when given."""
 
     def contents(self) -> list[Section]:
-        order = ["design", "stability", "control", "cycle", "ripple", "periodic", "run-up", "tolerance",
-                 "assumptions"]
-        present = dict(self.sections)
-        if self.periodic is not None:
-            present["periodic"] = self.periodic
-        return [present[key] for key in order if key in present]
+        order = ["design", "stability", "control", "cycle", "ripple", "run-up", "tolerance", "assumptions"]
+        return [self.sections[key] for key in order if key in self.sections]
 
 
 def _environment():
