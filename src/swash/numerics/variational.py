@@ -27,6 +27,7 @@ MAX_STEPS = 100_000
 SAMPLES = 8  # dense-output samples per step when bracketing extrema
 SWITCH_MAXIT = 60  # regula falsi steps that place a step's end on a switch
 SWITCH_EXTEND = 0.05  # a switch is located on a step's dense output at most this far past its end
+BREAKPOINT_GAP = 64  # breakpoints closer than this many ulp are one (the smallest step is 10 ulp)
 SWITCH_MARGIN = 1e-11  # steps end this fraction of a step short of a switch, and go on past it
 
 
@@ -286,8 +287,8 @@ def _locate_switch(step, rhs, switches, t, h, z, d, m, k0, g, g_trial, rtol):
 
         def value(s, j=j):
             nonlocal evals
-            if at_lo is not None and s > lo:  # on the dense output of the step to lo, past its end
-                y = _dense_value(at_lo[0], at_lo[1], s / lo, d)
+            if at_lo is not None and s > at_lo[0]:  # on the dense output of the step to lo, past its end
+                y = _dense_value(at_lo[1], at_lo[2], s / at_lo[0], d)  # in units of that step (lo moves on)
             else:
                 y = step(rhs, t, s, z, z[:m], k0, t + s)[1][:d]
                 evals += n_stages
@@ -303,7 +304,7 @@ def _locate_switch(step, rhs, switches, t, h, z, d, m, k0, g, g_trial, rtol):
                 lo, f_lo, g_lo, f_hi, side = s, g_s[j], g_s, f_hi * 0.5 if side == -1 else f_hi, -1
                 if at_lo is None and hi - lo <= SWITCH_EXTEND * lo:  # from now on: its dense output
                     K, z_lo = step(rhs, t, lo, z, z[:m], k0, t + lo)[:2]
-                    at_lo = (z[:d], [row[:d] for row in _dense_rows(rhs, t, lo, z, z_lo, K, m)])
+                    at_lo = (lo, z[:d], [row[:d] for row in _dense_rows(rhs, t, lo, z, z_lo, K, m)])
                     evals += n_stages + 3
                     g_far = value(hi)
                     if (g_far[j] > 0) == (g[j] > 0):  # no zero on the dense output: steps again
@@ -319,6 +320,21 @@ def _far_side(rhs, switches, t, z, k, s, m, d):
     """The derivative and the switch values at t + s past a switch, y and Phi carried from t along k."""
     zf = [u + s * v for u, v in zip(z[:m], k)]
     return rhs(t + s, zf), [float(v) for v in switches(t + s, zf[:d])]
+
+
+def _stops(breakpoints, t0: float, t_end: float) -> list[float]:
+    """The ends the steps must land on: the breakpoints after t0 and t_end, sorted, those closer than
+    BREAKPOINT_GAP ulp to the previous one (or to t0) merged into it: a breakpoint computed twice with
+    different roundings (a TDC and a BDC at the same time) would ask for a step no float can take."""
+    out, last = [], t0
+    for b in sorted({float(b) for b in breakpoints} | {t_end}):
+        if b <= last + BREAKPOINT_GAP * math.ulp(max(abs(last), abs(b))):
+            if b == t_end and out:
+                out[-1] = t_end  # the end itself is kept
+            continue
+        out.append(b)
+        last = b
+    return out or [t_end]
 
 
 def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[float, float],
@@ -365,7 +381,7 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
     if len(k0) != len(z):
         raise ValueError(shapes)
     nfev = 1
-    stops = sorted({float(b) for b in breakpoints if b > t0} | {t_end})
+    stops = _stops(breakpoints, t0, t_end)
     if first_step is None:
         first_step, nfev = _initial_step(rhs, t0, z, k0, d, stops[0] - t0, rtol, tols), 2
     step, n_stages = _stepper(), _tableau()["n"]
