@@ -93,9 +93,11 @@ class Plate:
         out = set()
         for psi in (-math.pi / 2.0, math.pi / 2.0):
             x = math.fmod(psi, P) % P  # φ = ψ + α_i, every α_i a multiple of P
-            out.add(0.0 if x >= P else x / omega)
+            x = 0.0 if x >= P * (1.0 - 1e-12) else x
+            if all(abs(x - y) > 1e-12 * P for y in out):  # for even n a TDC and a BDC coincide
+                out.add(x)
         T = self.period(omega)
-        return sorted(b for b in out if 0.0 <= b < T)
+        return sorted(b for b in (x / omega for x in out) if 0.0 <= b < T)
 
     def problem(self, omega: float, crankcase: float) -> PeriodicProblem:
         """y = (θ, θ'), y' = (θ', θ'') with the forcing of the cycle at φ = ω t (module doc).
