@@ -94,12 +94,13 @@ def track_equilibrium(d: Design, t: np.ndarray, omega: np.ndarray, theta0: float
     x = nearest_stable(d, float(omega[0]), theta0) if start is None else start
     if x is None:
         return None, float(omega[0]), float(t[0])
-    previous = float(omega[0])
+    previous, (low, high) = float(omega[0]), d.theta_range
     for ti, wi in zip(t[1:], omega[1:]):
         if wi == previous:  # the same speed: the same equilibrium
             continue
         previous = float(wi)
-        y = _newton(d, float(wi), x)
+        # within the model's range and a jump of the last one (farther, the branch is lost anyway)
+        y = _newton(d, float(wi), x, max(low, x - JUMP), min(high, x + JUMP))
         if y is None or abs(y - x) > JUMP or stiffness(y, float(wi), d) <= 0:
             return None, float(wi), float(ti)
         x = y

@@ -67,6 +67,8 @@ def newton_bracketed(f: Callable[[float], float], df: Callable[[float], float], 
         if slope == 0.0:
             return None
         x_new = x - fx / slope
+        if not math.isfinite(x_new):  # f or its slope overflowed: no root this way
+            return None
         if not lo <= x_new <= hi:  # a safeguard inside a bracket
             x_new = 0.5 * (lo + hi) if math.isfinite(lo) else x_new
             if f(x_new) * f(lo) > 0:
