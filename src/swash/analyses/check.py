@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import Coefficients, Design
+from ..model.parameters import RPM
 from .envelope import Envelope
 from .operating_branch import OperatingBranch, return_speeds
 from .results import Source
@@ -192,3 +193,20 @@ def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
                 vals[key] = v if math.isfinite(v) else None
         out.append(CheckResult(**vals))
     return out
+
+
+def failure_words(doc: dict) -> str:
+    """Why a check fails, in words and people's units, from its document (``as_dict()``)."""
+    if doc["reason"] == "no_rest":
+        return "no rest angle: the gas and the spring hold the plate at no angle of 0-89.9° at rest"
+    at = f"{doc['fail_speed'] / RPM:.6g} rpm"
+    angle = f"θ = {math.degrees(doc['fail_theta']):.4g}°"
+    critical = doc["critical_speed"]
+    if doc["critical_type"] == "fold" and critical is not None and critical < doc["envelope"]["omega_min"]:
+        return (f"no operating equilibrium at {at}: the branch folded at {critical / RPM:.6g} rpm "
+                f"(θ = {math.degrees(doc['critical_theta']):.4g}°), below the envelope")
+    return {
+        "fold": f"fold at {at} ({angle}): the plate jumps",
+        "loses_stability": f"loses stability at {at} (branch point at {angle})",
+        "leaves_window": f"leaves the window at {at} ({angle})",
+    }.get(doc["reason"], f"outside the window at {at} ({angle})")

@@ -42,23 +42,10 @@ def command(
 
 
 def failure_text(r: dict) -> str:
-    """Why a design fails, in words."""
-    if r["passed"]:
-        return "-"
-    if r["reason"] == "no_rest":
-        return "no rest angle: the gas and the spring hold the plate at no angle of 0-89.9° at rest"
-    at = f"{r['fail_speed'] / RPM:.6g} rpm"
-    angle = f"θ = {math.degrees(r['fail_theta']):.4g}°"
-    critical = r["critical_speed"]
-    if r["critical_type"] == "fold" and critical is not None and critical < r["envelope"]["omega_min"]:
-        where = f"θ = {math.degrees(r['critical_theta']):.4g}°"
-        return (f"no operating equilibrium at {at}: the branch folded at {critical / RPM:.6g} rpm ({where}), "
-                "below the envelope")
-    return {
-        "fold": f"fold at {at} ({angle}): the plate jumps",
-        "loses_stability": f"loses stability at {at} (branch point at {angle})",
-        "leaves_window": f"leaves the window at {at} ({angle})",
-    }.get(r["reason"], f"outside the window at {at} ({angle})")
+    """Why a design fails, in words ('-' when it passes)."""
+    from ..analyses.check import failure_words
+
+    return "-" if r["passed"] else failure_words(r)
 
 
 def _title(docs: list[dict]) -> str:

@@ -15,6 +15,7 @@ from typing import Any
 
 from markupsafe import Markup
 
+from ..analyses.check import failure_words
 from ..analyses.results import Source
 from ..model import Design, follower_inertia_0, inertia_A, inertia_B, inertia_J3
 from ..model.parameters import PARAMETERS, RPM, SI_UNITS
@@ -115,21 +116,7 @@ def envelope_text(e: dict) -> str:
 
 def check_failure(c: dict) -> str:
     """Why the envelope check fails, in words (as `swash check` says it)."""
-    if c["passed"]:
-        return "passes"
-    if c["reason"] == "no_rest":
-        return "no rest angle: the gas and the spring hold the plate at no angle of 0-89.9° at rest"
-    at = f"{c['fail_speed'] / RPM:.6g} rpm"
-    angle = f"θ = {math.degrees(c['fail_theta']):.4g}°"
-    critical = c["critical_speed"]
-    if c["critical_type"] == "fold" and critical is not None and critical < c["envelope"]["omega_min"]:
-        return (f"no operating equilibrium at {at}: the branch folded at {critical / RPM:.6g} rpm "
-                f"(θ = {math.degrees(c['critical_theta']):.4g}°), below the envelope")
-    return {
-        "fold": f"fold at {at} ({angle}): the plate jumps",
-        "loses_stability": f"loses stability at {at} (branch point at {angle})",
-        "leaves_window": f"leaves the window at {at} ({angle})",
-    }.get(c["reason"], f"outside the window at {at} ({angle})")
+    return "passes" if c["passed"] else failure_words(c)
 
 
 def control_failure(k: dict) -> str:
