@@ -104,8 +104,8 @@ def test_orbit_csv_is_one_period_of_the_orbit(one):
     assert torque.max() - torque.min() <= doc["torque_peak_to_peak"] + 1e-12
 
 
-def test_one_orbit_table_names_the_values_and_their_sources():
-    result = run(str(COMPRESSOR), "--omega", "3000rpm", "--no-plot")
+def test_one_orbit_table_names_the_values_and_their_sources(tmp_path):
+    result = run(str(COMPRESSOR), "--omega", "3000rpm", "--no-plot", "--out", str(tmp_path))
     assert result.exit_code == 0, result.stderr
     for text in ("STABLE", "3000 rpm (--omega)", "6.5 bar (the spec's [gas] crankcase)", "ripple", "Floquet |μ|",
                  "mean shaft torque", "harmonic order 7", "averaged equilibrium"):
@@ -116,6 +116,16 @@ def test_defaults_speed_from_the_spec(tmp_path):
     result = run(str(COMPRESSOR), "--json")
     (doc,) = json.loads(result.stdout)
     assert doc["omega"] == pytest.approx(6000 * RPM) and doc["omega_source"] == "spec"
+
+
+@pytest.mark.parametrize("args, note", [
+    (["--omega", "3000"], "28647.9 rpm outside the spec's [operating] speeds 600 to 6000 rpm (bare numbers are rad/s: write 3000rpm"),
+    (["--omega", "300rpm"], "300 rpm outside the spec's [operating] speeds 600 to 6000 rpm\n"),
+    (["--crankcase", "20bar", "--omega", "3000rpm"], "Pc = 20 bar outside [Ps, Pd] = [3, 15] bar"),
+])
+def test_notes_on_speeds_and_pressures_outside_the_spec(args, note):
+    result = run(str(COMPRESSOR), *args, "--json")
+    assert json.loads(result.stdout) and note in result.stderr + "\n", result.stderr
 
 
 def test_sweep_json_csv_and_figure(swept):

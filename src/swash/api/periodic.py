@@ -96,8 +96,8 @@ def _sweep_range(name: str, spec, d: Design, omega: float) -> tuple[tuple[float,
 
     env = envelope(spec)
     span = control_curve(d, env, [omega]).spans[0]
-    where = (f"the control curve at {omega * 30.0 / math.pi:.6g} rpm: the Pc that holds θ = "
-             f"{math.degrees(env.theta_min):.4g}° to {math.degrees(env.theta_max):.4g}°")
+    where = (f"the control curve at {omega * 30.0 / math.pi:.6g} rpm, θ {math.degrees(env.theta_min):.4g}°-"
+             f"{math.degrees(env.theta_max):.4g}°")
     lo, hi = span.at_theta_min, span.at_theta_max
     if not (math.isfinite(lo) and math.isfinite(hi)):
         raise InputError(f"--sweep crankcase: {where} does not exist (no Pc holds an end of the window); give the "

@@ -13,7 +13,7 @@ from rich.table import Table
 from ..model.parameters import RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets,
-    wrote,
+    warn, wrote,
 )
 
 NAME = "periodic"
@@ -54,6 +54,8 @@ def command(
     loaded = load_specs(ctx, specs)
     results = periodic(loaded, omega, crankcase, sweep)
     files = targets(out_dir, json_out, loaded, SWEEP_FILES if sweep is not None else FILES)
+    for spec, r in zip(loaded, results):
+        _notes(spec, r)
     save(files, results, contents, not no_plot)
     if json_out:
         print_json([r.as_dict() for r in results])
@@ -69,6 +71,27 @@ def contents(result):
     from ..plots.periodic import figure
 
     return result.tables(), {"periodic.png": lambda: figure(result)}
+
+
+def _notes(spec, r) -> None:
+    """Say when the speed lies outside the spec's [operating] speeds, or Pc outside [Ps, Pd]."""
+    sw, d, who = r.sweep, r.design, r.source.title
+    speeds = (sw.start, sw.stop) if sw is not None and sw.param == "omega" else (r.omega,)
+    pressures = (sw.start, sw.stop) if sw is not None and sw.param == "crankcase" else (r.crankcase,)
+    op = spec.operating
+    lo, hi = (op.omega_min, op.omega_max) if op is not None else (None, None)
+    outside = [w for w in speeds if (lo is not None and w < lo * (1 - 1e-12)) or (hi is not None and w > hi * (1 + 1e-12))]
+    # a bare number meant as rpm: read as rpm it would lie inside the speeds
+    as_rpm = any((lo or 0.0) <= w * RPM <= (hi or math.inf) for w in outside)
+    if outside:
+        warn(f"note: {who}: {', '.join(f'{w / RPM:.6g} rpm' for w in outside)} outside the spec's [operating] speeds "
+             f"{'-' if lo is None else f'{lo / RPM:.6g}'} to {'-' if hi is None else f'{hi / RPM:.6g}'} rpm"
+             + (f" (bare numbers are rad/s: write {outside[0]:.6g}rpm for rpm)" if as_rpm else ""))
+    beyond = [p for p in pressures if not d.suction <= p <= d.discharge]
+    if beyond:
+        warn(f"note: {who}: Pc = {', '.join(f'{p / BAR:.6g}' for p in beyond)} bar outside [Ps, Pd] = "
+             f"[{d.suction / BAR:.6g}, {d.discharge / BAR:.6g}] bar: the control valve cannot hold it (computed all "
+             "the same)")
 
 
 def _verdict(r) -> str:
