@@ -158,6 +158,17 @@ def wrote(files: list[dict[str, Path]] | None, index: int, plot: bool = True) ->
         say("wrote " + ", ".join(str(p) for p in files[index].values() if plot or p.suffix != ".png"))
 
 
+def present(files: list[dict[str, Path]] | None, results: list, show, json_out: bool, plot: bool = True) -> None:
+    """The results for their reader: --json prints the documents, else each result is shown with the
+    files it wrote."""
+    if json_out:
+        print_json([r.as_dict() for r in results])
+        return
+    for i, r in enumerate(results):
+        show(r)
+        wrote(files, i, plot)
+
+
 def print_json(documents: list[dict]) -> None:
     """--json: a list with one document per spec (or per row), strict JSON only on stdout."""
     from ..io.writers import to_json

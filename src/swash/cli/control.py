@@ -11,8 +11,8 @@ from rich.table import Table
 
 from ..model.parameters import RPM
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets,
-    warn, wrote,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
+    warn,
 )
 
 NAME = "control"
@@ -49,12 +49,7 @@ def command(
             warn(f"note: {r.source.title}: {', '.join(f'{w / RPM:.6g} rpm' for w in outside)} outside the envelope "
                  f"{e.omega_min / RPM:.6g}-{e.omega_max / RPM:.6g} rpm: drawn, but the verdict covers the envelope")
     save(files, results, contents, not no_plot)
-    if json_out:
-        print_json([r.as_dict() for r in results])
-    else:
-        for i, r in enumerate(results):
-            show(r)
-            wrote(files, i, not no_plot)
+    present(files, results, show, json_out, not no_plot)
     if not all(r.controllable for r in results):
         raise typer.Exit(EXIT_FAIL)
 

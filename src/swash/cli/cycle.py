@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, targets, warn, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, targets, warn
 
 NAME = "cycle"
 FILES = ["cycle.csv", "cycle.png"]
@@ -46,12 +46,7 @@ def command(
     for r in results:
         _notes(r)
     save(files, results, contents, not no_plot)
-    if json_out:
-        print_json([r.as_dict() for r in results])
-        return
-    for i, r in enumerate(results):
-        show(r)
-        wrote(files, i, not no_plot)
+    present(files, results, show, json_out, not no_plot)
 
 
 def contents(result):

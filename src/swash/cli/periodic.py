@@ -12,8 +12,8 @@ from rich.table import Table
 
 from ..model.parameters import RPM
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets,
-    warn, wrote,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
+    warn,
 )
 
 NAME = "periodic"
@@ -57,12 +57,7 @@ def command(
     for spec, r in zip(loaded, results):
         _notes(spec, r)
     save(files, results, contents, not no_plot)
-    if json_out:
-        print_json([r.as_dict() for r in results])
-    else:
-        for i, r in enumerate(results):
-            show(r)
-            wrote(files, i, not no_plot)
+    present(files, results, show, json_out, not no_plot)
     if not all(r.stable for r in results):
         raise typer.Exit(EXIT_FAIL)
 

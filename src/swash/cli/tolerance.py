@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..model.parameters import RPM, VARIABLE
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, print_json, save, targets, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, present, save, targets
 
 NAME = "tolerance"
 FILES = ["tolerance.csv", "tolerance.png"]
@@ -63,12 +63,7 @@ def command(
     with progress_bar(samples * len(loaded), f"{samples * len(loaded):,} samples") as progress:
         results = api.tolerance(loaded, vary, samples, seed, omega, theta, distribution, workers, scheduler, progress)
     save(files, results, contents, not no_plot)
-    if json_out:
-        print_json([r.as_dict() for r in results])
-        return
-    for i, r in enumerate(results):
-        show_tolerance(r.as_dict(), r.source.title)
-        wrote(files, i, not no_plot)
+    present(files, results, lambda r: show_tolerance(r.as_dict(), r.source.title), json_out, not no_plot)
 
 
 def contents(result):
