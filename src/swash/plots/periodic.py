@@ -55,6 +55,7 @@ def orbit_figure(result: PeriodicResult):
     for at, value, marker in ((o.theta_min_phi, o.theta_min, "v"), (o.theta_max_phi, o.theta_max, "^")):
         ax_t.plot([math.degrees(at)], [math.degrees(value)], marker=marker, color="k", linestyle="none", markersize=6)
     ax_t.set_ylabel("swash angle θ [deg]")
+    ax_t.ticklabel_format(axis="y", useOffset=False)  # the angle itself on the ticks, however small the ripple
     ax_t.set_title(f"ripple {math.degrees(o.ripple):.4g}° peak to peak", fontsize=9.5)
     ax_t.legend(fontsize=8, loc="best")
     ax_t.grid(True, alpha=0.3)
