@@ -9,7 +9,7 @@ import typer
 from rich.table import Table
 
 from .common import (
-    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, say, targets, warn, wrote,
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets, warn,
 )
 
 NAME = "bifurcate"
@@ -44,12 +44,7 @@ def command(
     files = targets(out_dir, json_out, loaded, FILES)
     diagrams = [api.bifurcate(spec, param, span, theta, omega) for spec in loaded]
     save(files, diagrams, contents, not no_plot)
-    if json_out:
-        print_json([d.as_dict() for d in diagrams])
-        return
-    for i, diagram in enumerate(diagrams):
-        show(diagram)
-        wrote(files, i, not no_plot)
+    present(files, diagrams, show, json_out, not no_plot)
 
 
 def contents(diagram):

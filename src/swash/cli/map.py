@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, save, targets, warn, wrote
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, targets, warn
 
 NAME = "map"
 FILES = ["grid.csv", "folds.csv", "cusps.csv", "dal_one.csv", "map.png"]
@@ -45,13 +45,8 @@ def command(
     files = targets(out_dir, json_out, loaded, FILES)
     maps = [api.stability_map(spec, x, y, grid, fold_speed, omega, theta) for spec in loaded]
     save(files, maps, contents, not no_plot)
-    if json_out:
-        print_json([m.as_dict() for m in maps])
-        return
-    for i, m in enumerate(maps):
-        show(m)
-        wrote(files, i, not no_plot)
-    if any(not m.folds.curves for m in maps):
+    present(files, maps, show, json_out, not no_plot)
+    if not json_out and any(not m.folds.curves for m in maps):
         warn("note: no fold curve crosses the window of some maps")
 
 
