@@ -133,6 +133,16 @@ def _operating_speed(item, omega: float | None) -> tuple[float, str]:
     return DEFAULT_OMEGA_MAX, "default"
 
 
+def _pressure(value, option: str) -> float | None:
+    """A crankcase pressure in SI, checked against the registry: None, a number, or a string with a unit."""
+    pc = _value(value, option, "pressure")
+    if pc is not None:
+        problem = PARAMETERS["crankcase"].problem(pc)
+        if problem is not None:
+            raise InputError(f"{option} {problem} (an absolute pressure, e.g. 6.5bar)")
+    return pc
+
+
 def _needs_crankcase(design: Design, command: str, swept: tuple[str, ...] = ()) -> None:
     """Every equilibrium with a gas cycle needs the crankcase pressure, unless it is swept."""
     if design.has_gas and design.crankcase is None and "crankcase" not in swept:

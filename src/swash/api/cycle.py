@@ -13,7 +13,7 @@ import math
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..model.parameters import FOLLOWER_THETA_LIMIT, PARAMETERS
+from ..model.parameters import FOLLOWER_THETA_LIMIT
 
 if TYPE_CHECKING:
     from ..analyses.cycle import CycleResult
@@ -41,17 +41,6 @@ def _theta(value) -> float:
     return theta
 
 
-def _crankcase(value) -> float | None:
-    from . import _value
-
-    pc = _value(value, "--crankcase", "pressure")
-    if pc is not None:
-        problem = PARAMETERS["crankcase"].problem(pc)
-        if problem is not None:
-            raise InputError(f"--crankcase {problem} (an absolute pressure, e.g. 6.5bar)")
-    return pc
-
-
 def cycle(specs, theta, crankcase=None, omega=None, *, samples: int | None = None) -> list[CycleResult]:
     """One revolution of each spec's gas cycle at swash angle ``theta`` (see `swash cycle`).
 
@@ -61,11 +50,11 @@ def cycle(specs, theta, crankcase=None, omega=None, *, samples: int | None = Non
     default 3,600). Every input is checked before any is computed; returns one result per spec.
     """
     from ..analyses.cycle import SAMPLES, one_revolution
-    from . import _about, _gas_design, _operating_speed, _source, _speed
+    from . import _about, _gas_design, _operating_speed, _pressure, _source, _speed
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     th = _theta(theta)
-    pc = _crankcase(crankcase)
+    pc = _pressure(crankcase, "--crankcase")
     w = _speed(omega, "--omega")
     if samples is None:
         samples = SAMPLES

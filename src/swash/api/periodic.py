@@ -16,7 +16,6 @@ from typing import TYPE_CHECKING
 from ..errors import InputError
 from ..io.spec import Spec
 from ..model import Design
-from ..model.parameters import PARAMETERS
 
 if TYPE_CHECKING:
     from ..analyses.periodic import PeriodicResult
@@ -33,20 +32,13 @@ DIMENSIONS = {"omega": "angular_speed", "crankcase": "pressure"}
 
 
 def _positive_speed(w: float, where: str) -> float:
+    """A speed of a periodic orbit: positive, and within the registry's speeds."""
+    from . import _speed
+
     if not w > 0.0:
         raise InputError(f"{where} must be positive for a periodic orbit (its period is 2π/(n ω)); "
                          f"got {w * 30.0 / math.pi:.6g} rpm")
-    problem = PARAMETERS["omega"].problem(w)
-    if problem is not None:
-        raise InputError(f"{where} {problem}")
-    return w
-
-
-def _pressure(pc: float, where: str) -> float:
-    problem = PARAMETERS["crankcase"].problem(pc)
-    if problem is not None:
-        raise InputError(f"{where} {problem} (an absolute pressure, e.g. 6.5bar)")
-    return pc
+    return _speed(w, where)
 
 
 def _sweep_option(text) -> tuple[str, tuple[float, float] | None] | None:
@@ -73,6 +65,8 @@ def _checked(name: str, span: tuple[float, float], where: str) -> tuple[float, f
     shown = (lambda v: f"{v * 30.0 / math.pi:.6g} rpm") if name == "omega" else (lambda v: f"{v / 1e5:.6g} bar")
     if not (math.isfinite(lo) and math.isfinite(hi) and lo != hi):
         raise InputError(f"{where}: the sweep of {name} needs two different ends; got {shown(lo)} and {shown(hi)}")
+    from . import _pressure
+
     check = _positive_speed if name == "omega" else _pressure
     for end, v in (("LO", lo), ("HI", hi)):
         check(v, f"{where} ({end})")
@@ -115,15 +109,13 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
     from dataclasses import replace
 
     from ..analyses.periodic import periodic_at, periodic_sweep
-    from . import _about, _gas_design, _operating_speed, _source, _value
+    from . import _about, _gas_design, _operating_speed, _pressure, _source, _value
 
     items = specs if isinstance(specs, (list, tuple)) else [specs]
     w = _value(omega, "--omega", "angular_speed")
     if w is not None:
         _positive_speed(w, "--omega")
-    pc = _value(crankcase, "--crankcase", "pressure")
-    if pc is not None:
-        _pressure(pc, "--crankcase")
+    pc = _pressure(crankcase, "--crankcase")
     swept = _sweep_option(sweep)
     name = swept[0] if swept else None
     if name == "omega" and w is not None:
