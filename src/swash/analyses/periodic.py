@@ -65,7 +65,6 @@ CURVE_SAMPLES = 721
 EQUILIBRIUM_ITERATIONS = 40
 JUMP = math.radians(5.0)
 """An averaged equilibrium followed along a sweep that moves farther than this has vanished."""
-STATUSES = ("stable", "unstable", "not_found", "no_equilibrium")
 
 
 # -- the periodic problem --------------------------------------------------------------------
@@ -379,13 +378,13 @@ class SpecialPoint:
     multipliers: np.ndarray
     averaged_equilibrium: float | None
     natural_frequency: float | None
+    n: int
+    """Pistons: the pulses come at n ω."""
 
     @property
     def frequency_ratio(self) -> float | None:
         """n ω over the natural frequency of the linearisation at the averaged equilibrium."""
-        return None if not self.natural_frequency else self.n_omega / self.natural_frequency
-
-    n_omega: float = 0.0
+        return None if not self.natural_frequency else self.n * self.omega / self.natural_frequency
 
     def as_dict(self) -> dict:
         return {"type": self.type, "param": self.param, "omega": self.omega, "crankcase": self.crankcase,
@@ -410,9 +409,6 @@ class Sweep:
     @property
     def complete(self) -> bool:
         return self.status == 0
-
-    def values(self) -> np.ndarray:
-        return np.array([getattr(p, self.param) for p in self.points])
 
     def as_dict(self) -> dict:
         return {"param": self.param, "start": self.start, "stop": self.stop, "complete": self.complete,
@@ -586,7 +582,7 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
         avg = averaged_equilibrium(dp, w, near_avg if near_avg is not None else float(s.y0[0]))
         wn = None if avg is None else natural_frequency(dp, w, avg)
         specials.append(SpecialPoint(s.type, s.param, w, pc, float(s.y0[0]), float(s.y0[1]),
-                                     np.asarray(s.multipliers, dtype=complex), avg, wn, n_omega=d.n * w))
+                                     np.asarray(s.multipliers, dtype=complex), avg, wn, d.n))
     sweep = Sweep(param, p0, p1, tuple(pts), tuple(specials), branch.status, _sweep_message(branch, param))
     if not pts:
         return PeriodicResult(d, w0, crankcase=pc0, status="not_found", orbit=None, sweep=sweep,
