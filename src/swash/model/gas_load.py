@@ -77,9 +77,12 @@ class GasLoad:
         return GasLoad(*(getattr(self, name)[idx] for name in GAS_COLUMNS))
 
     @functools.cached_property
-    def _scalar_cycle(self) -> GasCycle:
-        """The cycle of a single design, with float fields (the scalar path of ``instant``)."""
-        return GasCycle(*(float(getattr(self, name)) for name in GAS_COLUMNS[:-1]))
+    def _scalar_load(self):
+        """The load of a single design in plain floats, its constants converted once (the scalar path
+        of ``instant``)."""
+        from .gas_ripple import ScalarLoad
+
+        return ScalarLoad(GasCycle(*(float(getattr(self, name)) for name in GAS_COLUMNS[:-1])), float(self.crankcase))
 
     def cycle(self, theta=None) -> GasCycle:
         return GasCycle(*(_fit(getattr(self, name), theta) for name in GAS_COLUMNS[:-1]))
@@ -87,11 +90,10 @@ class GasLoad:
     def instant(self, phi, theta):
         """Fθ(φ, θ) and T(φ, θ) of all cylinders and their θ-derivatives at fixed φ
         (:func:`swash.model.gas_ripple.instantaneous`): the forcing over one revolution."""
-        from .gas_ripple import InstantLoad, _instantaneous_scalar, instantaneous
+        from .gas_ripple import InstantLoad, instantaneous
 
         if np.size(theta) == 1 and np.size(phi) == 1 and self.n.ndim == 0:  # one run: the scalar path
-            load = _instantaneous_scalar(float(np.ravel(phi)[0]), float(np.ravel(theta)[0]), self._scalar_cycle,
-                                         float(self.crankcase))
+            load = self._scalar_load(float(np.ravel(phi)[0]), float(np.ravel(theta)[0]))
             shape = np.broadcast_shapes(np.shape(phi), np.shape(theta))
             return InstantLoad(*(np.array(value).reshape(shape) for value in load))
         return instantaneous(phi, theta, self.cycle(theta), _fit(self.crankcase, theta))
