@@ -3,7 +3,8 @@
 A spec's [gas] table may name a refrigerant (a CoolProp fluid such as "R1234yf", "R134a",
 "R744") with the evaporating and condensing temperatures instead of the two pressures:
 Ps is then the dew-point pressure at the evaporating temperature, Pd the bubble-point
-pressure at the condensing one (equal for pure fluids). CoolProp is the optional extra
+pressure at the condensing one (equal for pure fluids). The same name gives the crankcase
+loop its gas constant R = R_m/M from the fluid's molar mass. CoolProp is the optional extra
 ``swash[refrigerant]``, imported only here and only when a spec names a refrigerant.
 """
 
@@ -70,3 +71,13 @@ def saturation_pressures(refrigerant: str, evaporating: float, condensing: float
             raise ValueError(f"`{field}`: no saturation pressure of {fluid} at {value:.6g} K "
                              f"({' '.join(str(exc).split())[:120]})") from None
     return pressures[0], pressures[1]
+
+
+MOLAR_GAS_CONSTANT = 8.314462618
+"""J/(mol·K), exact in the SI since 2019."""
+
+
+def gas_constant(refrigerant: str) -> float:
+    """The specific gas constant R = R_m / M [J/(kg·K)] of a CoolProp fluid, from its molar mass."""
+    cp = _coolprop()
+    return MOLAR_GAS_CONSTANT / float(cp.PropsSI("molar_mass", fluid_name(refrigerant)))

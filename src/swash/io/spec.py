@@ -25,6 +25,7 @@ from pydantic import (
 from ..errors import QuantityError
 from ..model import Design
 from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SI_UNITS, SWEEPABLE
+from .spec_loop import ECV_FIELDS, check_loop_tables, loop_design_fields
 from .units import parse_span, to_si
 
 
@@ -178,6 +179,62 @@ class Gas(_Table):
         return self
 
 
+class Crankcase(_Table):
+    """The crankcase gas that sets Pc in a running compressor (docs/model.md#the-crankcase-loop)."""
+
+    volume: Quantity("crankcase_volume", "crankcase gas volume at zero stroke (must exceed what the pistons sweep)")
+    temperature: Quantity("crankcase_temperature")
+    gas_constant: Quantity("gas_constant", "specific gas constant R (or from the [gas] refrigerant)") | None = None
+    viscosity: Quantity("viscosity")
+    piston_gap: Quantity("piston_gap")
+    seal_length: Quantity("seal_length")
+    bleed_diameter: Quantity("bleed_diameter", "bleed orifice diameter (give it or bleed_area)") | None = None
+    bleed_area: Quantity("bleed_area", "bleed orifice area (give it or bleed_diameter)") | None = None
+    discharge_coefficient: Quantity("discharge_coefficient") = 0.7
+
+    @model_validator(mode="after")
+    def _one_bleed(self) -> "Crankcase":
+        if (self.bleed_diameter is None) == (self.bleed_area is None):
+            raise ValueError("give exactly one of `bleed_diameter` or `bleed_area`")
+        return self
+
+    @property
+    def bleed(self) -> float:
+        """The bleed area [m²]."""
+        return self.bleed_area if self.bleed_area is not None else math.pi * self.bleed_diameter**2 / 4.0
+
+
+class Valve(_Table):
+    """The control valve from discharge to the crankcase: an orifice, or a suction-sensing ECV."""
+
+    kind: Literal["orifice", "ecv"] = Field(description='"orifice" (a fixed area) or "ecv" (a current-set valve)')
+    area: Quantity("valve_area") | None = None
+    set_point: Quantity("set_point") | None = None
+    set_point_per_ampere: Quantity("set_point_per_ampere") | None = None
+    band: Quantity("band") | None = None
+    max_area: Quantity("max_area") | None = None
+    current: Quantity("current") | None = None
+
+    @model_validator(mode="after")
+    def _fields_of_kind(self) -> "Valve":
+        own = ("area",) if self.kind == "orifice" else ECV_FIELDS
+        for key in own:
+            if getattr(self, key) is None:
+                raise ValueError(f"`{key}`: is missing (kind = {self.kind!r} needs {', '.join(own)})")
+        for key in ("area", *ECV_FIELDS):
+            if key not in own and getattr(self, key) is not None:
+                raise ValueError(f"`{key}`: belongs to no valve of kind = {self.kind!r} (it takes {', '.join(own)})")
+        return self
+
+
+class SuctionLine(_Table):
+    """The suction volume between evaporator and cylinders: Ps becomes a state of the loop."""
+
+    volume: Quantity("suction_volume")
+    temperature: Quantity("suction_temperature")
+    inflow: Quantity("inflow")
+
+
 SPAN_SCHEMA = {"anyOf": [{"type": "string", "pattern": "^[^:]+:[^:]+$"},
                          {"type": "array", "items": {"type": ["number", "string"]}, "minItems": 2, "maxItems": 2}]}
 """A range in a spec: "START:STOP" with optional units (or a pair of values)."""
@@ -237,6 +294,9 @@ class Spec(_Table):
     stops: Stops | None = None
     sweep: Sweep | None = None
     gas: Gas | None = None
+    crankcase: Crankcase | None = None
+    valve: Valve | None = None
+    suction_line: SuctionLine | None = None
     _source: str | None = PrivateAttr(None)
     _written: dict | None = PrivateAttr(None)
 
@@ -266,6 +326,11 @@ class Spec(_Table):
             if value is not None and value < 0.0:
                 raise ValueError(f"`{table}.{key}` must be >= 0 deg with [gas] (the cycle holds for 0 <= theta < 90 deg); "
                                  f"got {math.degrees(value):.6g} deg")
+        return self
+
+    @model_validator(mode="after")
+    def _loop_tables(self) -> "Spec":
+        check_loop_tables(self)
         return self
 
     @property
@@ -305,6 +370,7 @@ class Spec(_Table):
             moment=self.load.moment if self.load else 0.0,
             bore=f.bore if f else None,
             **({key: getattr(self.gas, key) for key in GAS_FIELDS} if self.gas else {}),
+            **loop_design_fields(self),
         )
 
 

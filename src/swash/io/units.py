@@ -39,6 +39,12 @@ PINT_UNITS = {
     "pressure": "Pa",
     "volume": "m**3",
     "temperature": "K",
+    "area": "m**2",
+    "viscosity": "Pa * s",
+    "gas_constant": "J / (kg * K)",
+    "current": "A",
+    "mass_flow": "kg / s",
+    "pressure_per_current": "Pa / A",
 }
 """The SI unit of each dimension in pint's spelling."""
 RADIAN_POWER = {"angle": 1, "angular_speed": 1, "stiffness": -1, "damping": -1}
@@ -129,6 +135,12 @@ FAST_UNITS = {
     "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2},
     "volume": {"m**3": 1.0, "cm**3": 1e-6, "cc": 1e-6, "mm**3": 1e-9},
     "temperature": {"K": 1.0},
+    "area": {"m**2": 1.0, "cm**2": 1e-4, "mm**2": 1e-6},
+    "viscosity": {"Pa*s": 1.0, "mPa*s": 1e-3, "uPa*s": 1e-6},
+    "gas_constant": {"J/(kg*K)": 1.0, "J/kg/K": 1.0},
+    "current": {"A": 1.0, "mA": 1e-3},
+    "mass_flow": {"kg/s": 1.0, "g/s": 1e-3, "kg/h": 1.0 / 3600.0},
+    "pressure_per_current": {"Pa/A": 1.0, "kPa/A": 1e3, "bar/A": 1e5, "mbar/A": 1e2},
 }
 """The most common units, read without pint (whose import and registry cost about 0.4 s of a
 start): the factor to SI of each, as pint has it (a test compares every one with pint)."""

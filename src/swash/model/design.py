@@ -20,6 +20,15 @@ class Design:
     ``suction`` Ps, ``discharge`` Pd, ``crankcase`` Pc (None where a command solves for it),
     the polytropic exponent ``kappa`` and the ``clearance`` volume V0 of one cylinder (m³).
     A design without gas has them all None.
+
+    The crankcase loop (docs/model.md#the-crankcase-loop), None without its tables: the
+    crankcase ``crankcase_volume`` Vc0 at zero stroke (m³), ``crankcase_temperature`` Tc (K),
+    ``gas_constant`` R (J/(kg·K)), ``viscosity`` μ (Pa·s), the blow-by ``piston_gap`` g and
+    ``seal_length`` L (m), the ``bleed_area`` (m²) and the ``discharge_coefficient`` Cd; the
+    valve ``valve`` ("orifice" or "ecv"): the orifice's ``valve_area`` (m²), or the ECV's
+    ``set_point`` P0 (Pa), ``set_point_per_ampere`` G (Pa/A), ``band`` ΔP (Pa), ``max_area``
+    (m²) and ``current`` (A); the suction line's ``suction_volume`` (m³),
+    ``suction_temperature`` (K) and evaporator ``inflow`` (kg/s).
     """
 
     mG: float
@@ -39,6 +48,24 @@ class Design:
     crankcase: float | None = None
     kappa: float | None = None
     clearance: float | None = None
+    crankcase_volume: float | None = None
+    crankcase_temperature: float | None = None
+    gas_constant: float | None = None
+    viscosity: float | None = None
+    piston_gap: float | None = None
+    seal_length: float | None = None
+    bleed_area: float | None = None
+    discharge_coefficient: float | None = None
+    valve: str | None = None
+    valve_area: float | None = None
+    set_point: float | None = None
+    set_point_per_ampere: float | None = None
+    band: float | None = None
+    max_area: float | None = None
+    current: float | None = None
+    suction_volume: float | None = None
+    suction_temperature: float | None = None
+    inflow: float | None = None
 
     @property
     def lam(self) -> float:
@@ -55,6 +82,16 @@ class Design:
         return self.suction is not None
 
     @property
+    def has_loop(self) -> bool:
+        """True when Pc is a state of the crankcase loop (the spec's [crankcase] and [valve] tables)."""
+        return self.crankcase_volume is not None
+
+    @property
+    def has_suction_line(self) -> bool:
+        """True when Ps is a state too (the spec's [suction_line] table)."""
+        return self.suction_volume is not None
+
+    @property
     def theta_range(self) -> tuple[float, float]:
         """The swash angles the model holds for: ±180° without followers, ±89.9° with them, and
         0 to 89.9° with a gas cycle (the pistons never pass top dead centre)."""
@@ -62,8 +99,10 @@ class Design:
         return (0.0 if self.has_gas else -limit, limit)
 
     def provides(self, need: str | None) -> bool:
-        """Whether the design has what a parameter needs ("followers", "gas" or nothing)."""
-        return need is None or (need == "followers" and self.has_followers) or (need == "gas" and self.has_gas)
+        """Whether the design has what a parameter needs ("followers", "gas", "crankcase", "suction_line" or nothing)."""
+        has = {"followers": self.has_followers, "gas": self.has_gas, "crankcase": self.has_loop,
+               "suction_line": self.has_suction_line}
+        return need is None or has.get(need, False)
 
     def with_values(self, **values: float) -> Design:
         """A copy with some fields changed; ``lambda`` sets l = λ r at the new r."""

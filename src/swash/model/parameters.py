@@ -106,10 +106,55 @@ SI_UNITS = {
     "pressure": "Pa",
     "volume": "m^3",
     "temperature": "K",
+    "area": "m^2",
+    "viscosity": "Pa*s",
+    "gas_constant": "J/(kg*K)",
+    "current": "A",
+    "mass_flow": "kg/s",
+    "pressure_per_current": "Pa/A",
 }
 """The SI unit of each dimension, as users may write it."""
 
 _P = Parameter
+
+
+def _loop_parameters() -> tuple[Parameter, ...]:
+    """The crankcase loop's constants (docs/model.md#the-crankcase-loop): not swept or varied (yet)."""
+    def loop(name, dimension, symbol, unit, scale, lo, hi, description, lo_open=True, needs="crankcase"):
+        return _P(name, dimension, symbol, unit, scale, lo, hi, lo_open=lo_open, needs=needs, sweepable=False,
+                  varies=False, description=description)
+
+    return (
+        loop("crankcase_volume", "volume", "Vc0", "cm³", 1e6, 0.0, 1.0, "crankcase gas volume at zero stroke"),
+        loop("crankcase_temperature", "temperature", "Tc", "K", 1.0, 0.0, 2000.0, "crankcase gas temperature"),
+        loop("gas_constant", "gas_constant", "R", "J/(kg·K)", 1.0, 0.0, 1e5,
+             "specific gas constant of the refrigerant (ideal gas)"),
+        loop("viscosity", "viscosity", "μ", "µPa·s", 1e6, 0.0, 10.0, "dynamic viscosity of the gas in the piston gaps"),
+        loop("piston_gap", "length", "g", "µm", 1e6, 0.0, 1e-2, "radial clearance between piston and bore",
+             lo_open=False),
+        loop("seal_length", "length", "L", "mm", 1e3, 0.0, 10.0, "sealing length of the piston gap"),
+        loop("bleed_diameter", "length", "d_b", "mm", 1e3, 0.0, 1.0, "diameter of the bleed orifice to suction",
+             lo_open=False),
+        loop("bleed_area", "area", "A_b", "mm²", 1e6, 0.0, 1.0, "area of the bleed orifice to suction", lo_open=False),
+        loop("discharge_coefficient", "dimensionless", "Cd", "", 1.0, 0.0, 1.0,
+             "discharge coefficient of the bleed and the valve"),
+        loop("valve_area", "area", "A_v", "mm²", 1e6, 0.0, 1.0, "area of the control orifice from discharge",
+             lo_open=False),
+        loop("set_point", "pressure", "P0", "bar", 1e-5, 0.0, MAX_PRESSURE, "ECV suction set point at zero current"),
+        loop("set_point_per_ampere", "pressure_per_current", "G", "bar/A", 1e-5, 0.0, MAX_PRESSURE,
+             "fall of the ECV set point per ampere", lo_open=False),
+        loop("band", "pressure", "ΔP", "bar", 1e-5, 0.0, MAX_PRESSURE, "ECV proportional band below the set point"),
+        loop("max_area", "area", "A_max", "mm²", 1e6, 0.0, 1.0, "ECV area when wide open"),
+        loop("current", "current", "I", "A", 1.0, 0.0, 100.0, "ECV solenoid current", lo_open=False),
+        loop("suction_volume", "volume", "Vs", "cm³", 1e6, 0.0, 10.0, "gas volume of the suction line",
+             needs="suction_line"),
+        loop("suction_temperature", "temperature", "Ts", "K", 1.0, 0.0, 2000.0, "suction gas temperature",
+             needs="suction_line"),
+        loop("inflow", "mass_flow", "ṁ_e", "g/s", 1e3, 0.0, 1e3, "evaporator mass flow into the suction line",
+             lo_open=False, needs="suction_line"),
+    )
+
+
 PARAMETERS: dict[str, Parameter] = {
     p.name: p
     for p in (
@@ -150,6 +195,7 @@ PARAMETERS: dict[str, Parameter] = {
            sweepable=False, varies=False, description="evaporating temperature (sets the suction pressure)"),
         _P("condensing", "temperature", "T_cond", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
            sweepable=False, varies=False, description="condensing temperature (sets the discharge pressure)"),
+        *_loop_parameters(),
     )
 }
 """Every model parameter by name: the design fields, the operating speed ``omega`` and the
