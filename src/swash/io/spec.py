@@ -220,10 +220,10 @@ class Valve(_Table):
         own = ("area",) if self.kind == "orifice" else ECV_FIELDS
         for key in own:
             if getattr(self, key) is None:
-                raise ValueError(f"`{key}`: is missing (kind = {self.kind!r} needs {', '.join(own)})")
+                raise ValueError(f"`{key}`: required by kind = {self.kind!r}, which takes {', '.join(own)}")
         for key in ("area", *ECV_FIELDS):
             if key not in own and getattr(self, key) is not None:
-                raise ValueError(f"`{key}`: belongs to no valve of kind = {self.kind!r} (it takes {', '.join(own)})")
+                raise ValueError(f"`{key}`: not used by kind = {self.kind!r}, which takes {', '.join(own)}")
         return self
 
 

@@ -40,9 +40,9 @@ def check_loop_tables(spec) -> None:
     for where, top in tops:
         swept = nar * math.tan(top)
         if not c.volume > swept:
-            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept * 1e6:.6g} cm^3 the pistons "
-                             f"take from the crankcase at `{where}` = {math.degrees(top):.6g} deg; got "
-                             f"{c.volume * 1e6:.6g} cm^3")
+            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept * 1e6:.6g} cm^3 the "
+                             f"pistons take from the crankcase at `{where}` = {math.degrees(top):.6g} deg; "
+                             f"got {c.volume * 1e6:.6g} cm^3")
 
 
 def loop_design_fields(spec) -> dict:

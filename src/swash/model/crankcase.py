@@ -40,7 +40,7 @@ LAMINAR = 1e-6
 regularised: the isentropic formula's √x is replaced by the odd cubic that meets it with
 value and slope at x = LAMINAR, so ṁ is linear in Δp near Δp = 0 and ∂ṁ/∂p stays finite."""
 MAX_LAMINAR = 1e-3
-"""The largest regularisation allowed (the series used inside it hold to ~1e-15 there)."""
+"""The largest regularisation allowed (the series used inside it hold to ~1e-16 there)."""
 VALVES = ("orifice", "ecv")
 STATE_KEYS = ("theta", "theta_dot", "crankcase", "suction", "command", "omega", "inflow")
 """The variables the rates' partial derivatives are taken in."""
@@ -143,10 +143,12 @@ def _psi_unguarded(x: Array, kap: Array, laminar: float) -> tuple[Array, Array]:
     dpsi_sub = -dF / (2.0 * np.where(psi_sub > 0.0, psi_sub, 1.0))
     # the laminar region: H = 2 r^(2/κ) E(z) L(−x), L(y) = log1p(y)/y, its derivative by series
     H = 2.0 * r ** (2.0 / kap) * _expm1_ratio(z) * _log1p_ratio(-x)
-    E, dE = 1.0 + z / 2.0 + z * z / 6.0 + z**3 / 24.0, 0.5 + z / 3.0 + z * z / 8.0 + z**3 / 30.0
+    E = 1.0 + z / 2.0 + z**2 / 6.0 + z**3 / 24.0 + z**4 / 120.0  # Σ z^k/(k+1)!
+    dE = 0.5 + z / 3.0 + z**2 / 8.0 + z**3 / 30.0 + z**4 / 144.0
     y = -x
-    L, dL = 1.0 - y / 2.0 + y * y / 3.0 - y**3 / 4.0, -0.5 + 2.0 * y / 3.0 - 0.75 * y * y + 0.8 * y**3
-    dH = H * (-(2.0 / kap + c * dE / E) / r + dL / L)
+    L = 1.0 - y / 2.0 + y**2 / 3.0 - y**3 / 4.0 + y**4 / 5.0  # Σ (−y)^k/(k+1)
+    dL = -0.5 + 2.0 * y / 3.0 - 0.75 * y**2 + 0.8 * y**3 - 5.0 * y**4 / 6.0
+    dH = H * (-(2.0 / kap + c * dE / E) / r - dL / L)  # d/dx of ln L(−x) is −L'(−x)/L(−x)
     s = x / laminar
     root = math.sqrt(laminar)
     f, df = x * (5.0 - s * s) / (4.0 * root), (5.0 - 3.0 * s * s) / (4.0 * root)
@@ -270,7 +272,8 @@ def valve_area(command: ArrayLike, suction: ArrayLike, loop: CrankcaseLoop) -> t
                                                                    loop.set_point_per_ampere, loop.band))
     s = (p0 - gain * u - ps) / band
     inside = (s > 0.0) & (s < 1.0)
-    return a_max * np.clip(s, 0.0, 1.0), np.where(inside, -a_max * gain / band, 0.0), np.where(inside, -a_max / band, 0.0)
+    area = a_max * np.clip(s, 0.0, 1.0)
+    return area, np.where(inside, -a_max * gain / band, 0.0), np.where(inside, -a_max / band, 0.0)
 
 
 def _swept_rate(theta: ArrayLike, gas: GasCycle) -> tuple[Array, Array, Array]:
