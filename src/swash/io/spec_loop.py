@@ -12,6 +12,10 @@ import math
 
 ECV_FIELDS = ("set_point", "set_point_per_ampere", "band", "max_area", "current")
 """The fields of an electronic control valve; an orifice has `area` alone."""
+REGISTRY_NAMES = {("crankcase", "volume"): "crankcase_volume", ("crankcase", "temperature"): "crankcase_temperature",
+                  ("valve", "area"): "valve_area", ("suction_line", "volume"): "suction_volume",
+                  ("suction_line", "temperature"): "suction_temperature"}
+"""The registry parameter of each loop key not named like it (the others are: `viscosity`, `current`, …)."""
 NEEDS = (("crankcase", "gas"), ("valve", "crankcase"), ("crankcase", "valve"), ("suction_line", "crankcase"))
 """(table, the table it needs)."""
 

@@ -17,6 +17,7 @@ from markupsafe import Markup
 
 from ..analyses.check import failure_words
 from ..analyses.results import Source
+from ..io.spec_loop import REGISTRY_NAMES
 from ..model import Design, follower_inertia_0, inertia_A, inertia_B, inertia_J3
 from ..model.parameters import PARAMETERS, RPM, SI_UNITS
 from .page import Command, Figure, Grid, Page, Rows, Section, badge, join, num, span
@@ -181,6 +182,8 @@ def _parameter(path: tuple[str, ...]) -> str | None:
         return "theta"
     if path[0] == "sweep":
         return {"omega": "omega", "theta_range": "theta", "theta": "theta"}.get(key)
+    if path in REGISTRY_NAMES:
+        return REGISTRY_NAMES[path]
     return key if key in PARAMETERS else None
 
 
