@@ -10,10 +10,11 @@ API:
 
 - ``CrankcaseLoop(...)``, ``loop_of(design)``, ``command_of(design)``
 - ``orifice_flow(p_from, p_to, area, cd, kappa, gas_constant, temperature, laminar=LAMINAR)``
-  and ``orifice_flow_derivatives(...) -> (flow, d_from, d_to)``
-- ``mean_square_pressure(theta, gas) -> dict``: ⟨p²⟩ and its partials in theta, suction, discharge
+  and ``orifice_flow_derivatives(...) -> (flow, d_from, d_to)``, ``critical_ratio(kappa)``
+- ``mean_square_pressure(theta, gas) -> dict``: ⟨p²⟩ ("value") and its partials in theta,
+  suction, discharge
 - ``blow_by(theta, crankcase, gas, loop) -> dict``: ṁ_bb and its partials in theta, crankcase,
-  suction
+  suction, discharge; ``blow_by_coefficient(gas, loop)``
 - ``valve_area(command, suction, loop) -> (area, d_command, d_suction)``
 - ``crankcase_volume(theta, gas, loop)``, ``suction_draw(theta, suction, omega, gas, loop) -> dict``
 - ``crankcase_rate(theta, theta_dot, crankcase, suction, command, gas, loop) -> (rate, partials)``
@@ -141,7 +142,18 @@ def _psi_unguarded(x: Array, kap: Array, laminar: float) -> tuple[Array, Array]:
     dF = -2.0 * r ** (1.0 / kap) * (1.0 + 2.0 / kap * log_r * _expm1_ratio(-z))
     psi_sub = np.sqrt(F)
     dpsi_sub = -dF / (2.0 * np.where(psi_sub > 0.0, psi_sub, 1.0))
-    # the laminar region: H = 2 r^(2/κ) E(z) L(−x), L(y) = log1p(y)/y, its derivative by series
+    choked = x >= 1.0 - critical_ratio(kap)
+    inside = x < laminar
+    if np.any(inside):
+        psi_lam, dpsi_lam = _laminar(x, kap, z, laminar)
+        psi_sub, dpsi_sub = np.where(inside, psi_lam, psi_sub), np.where(inside, dpsi_lam, dpsi_sub)
+    return np.where(choked, _choked(kap), psi_sub), np.where(choked, 0.0, dpsi_sub)
+
+
+def _laminar(x: Array, kap: Array, z: Array, laminar: float) -> tuple[Array, Array]:
+    """(Ψ, dΨ/dx) = (√H f, √H f' + f H'/(2√H)) below x0: H = 2 r^(2/κ) E(z) L(−x), L(y) = log1p(y)/y,
+    H' from the series of E and L (x ≤ x0 ≤ MAX_LAMINAR), f the cubic x (5 − x²/x0²)/(4√x0)."""
+    r, c = 1.0 - x, (kap - 1.0) / kap
     H = 2.0 * r ** (2.0 / kap) * _expm1_ratio(z) * _log1p_ratio(-x)
     E = 1.0 + z / 2.0 + z**2 / 6.0 + z**3 / 24.0 + z**4 / 120.0  # Σ z^k/(k+1)!
     dE = 0.5 + z / 3.0 + z**2 / 8.0 + z**3 / 30.0 + z**4 / 144.0
@@ -153,12 +165,7 @@ def _psi_unguarded(x: Array, kap: Array, laminar: float) -> tuple[Array, Array]:
     root = math.sqrt(laminar)
     f, df = x * (5.0 - s * s) / (4.0 * root), (5.0 - 3.0 * s * s) / (4.0 * root)
     sqrt_H = np.sqrt(H)
-    psi_lam, dpsi_lam = sqrt_H * f, sqrt_H * df + f * dH / (2.0 * sqrt_H)
-    choked = x >= 1.0 - critical_ratio(kap)
-    inside = x < laminar
-    psi = np.where(choked, _choked(kap), np.where(inside, psi_lam, psi_sub))
-    dpsi = np.where(choked, 0.0, np.where(inside, dpsi_lam, dpsi_sub))
-    return psi, dpsi
+    return sqrt_H * f, sqrt_H * df + f * dH / (2.0 * sqrt_H)
 
 
 def orifice_flow_derivatives(p_from: ArrayLike, p_to: ArrayLike, area: ArrayLike, cd: ArrayLike, kappa: ArrayLike,
