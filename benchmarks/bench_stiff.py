@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from support import table1  # noqa: E402
 
 from swash.analyses.simulation import simulate  # noqa: E402
-from swash.analyses.simulation_batch import Eq10Batch  # noqa: E402
+from swash.model.plate import PlateSystem  # noqa: E402
 from swash.analyses.speed_profile import SpeedProfile  # noqa: E402
 from swash.numerics.integrate import integrate_batch  # noqa: E402
 
@@ -43,9 +43,9 @@ def run(c: float):
 def explicit_estimate(c: float, t_end: float) -> float:
     """DOP853 on the same run, timed over SLICE seconds and scaled to t_end."""
     d = table1(1.0, 0, c=c)
-    batch = Eq10Batch([d], np.array([0]), SpeedProfile.constant(OMEGA))
+    batch = PlateSystem([d], np.array([0]), SpeedProfile.constant(OMEGA))
     t0 = time.perf_counter()
-    integrate_batch(batch.rhs, (0.0, SLICE), np.array([[0.1, 0.0]]), np.array([0.0, SLICE]), rtol=1e-8, atol=1e-10)
+    integrate_batch(batch, (0.0, SLICE), np.array([[0.1, 0.0]]), np.array([0.0, SLICE]), rtol=1e-8, atol=1e-10)
     return (time.perf_counter() - t0) * t_end / SLICE
 
 
@@ -61,7 +61,7 @@ def batch_against_radau(n: int = 1000) -> None:
     sample = designs[:: n // 50]
     t0 = time.perf_counter()
     for d in sample:
-        b = Eq10Batch([d], np.array([0]), SpeedProfile.constant(OMEGA))
+        b = PlateSystem([d], np.array([0]), SpeedProfile.constant(OMEGA))
         zero = np.zeros(1, dtype=int)
         solve_ivp(lambda t, y: b.rhs(np.array([t]), y[None], zero)[0], (0.0, 20.0), [0.1, 0.0], method="Radau",
                   rtol=1e-8, atol=1e-10, jac=lambda t, y: b.jac(np.array([t]), y[None], zero)[0],

@@ -23,7 +23,7 @@ from swash.cli import make_app
 from swash.io.spec_files import load_spec
 from swash.model import acceleration_terms, inertia_terms, static_moment
 from swash.model.gas_load import cycle_of
-from swash.model.gas_ripple import instantaneous
+from swash.model.gas_ripple import instantaneous, scalar_load
 
 from support import CONFIGS
 
@@ -37,21 +37,39 @@ def design():
     return load_spec(COMPRESSOR).to_design()
 
 
-def reference(d, omega: float, theta0: float, t_end: float, phi0: float = 0.0) -> float:
-    """θ(t_end) by solve_ivp (DOP853, rtol 1e-12) on eq. 10 with Fθ(φ0 + ω t, θ), split at every
-    dead centre so that no step straddles one (the valve events the tolerance resolves)."""
+def reference(d, omega: float, theta0: float, t_end: float, phi0: float = 0.0, rtol: float = 1e-13) -> float:
+    """θ(t_end) by solve_ivp (DOP853) on eq. 10 with Fθ(φ0 + ω t, θ), split at every dead centre and at
+    every valve opening (located by solve_ivp's events), so that no step straddles a kink of the forcing:
+    its error is then that of DOP853 on smooth pieces (estimated by the test below)."""
     A, Bd, P0 = inertia_terms(d.mG, d.rho, d.r, d.l, d.delta, d.n, d.mP)
     gas = cycle_of(d)
+    load = scalar_load(gas, d.crankcase)
 
     def rhs(t, y):
         moment = instantaneous(phi0 + omega * t, y[0], gas, d.crankcase).moment
         return [y[1], acceleration_terms(y[0], y[1], omega, A, Bd, P0, d.c, d.k, d.theta_bar, d.moment + moment)]
 
+    def valve(which):
+        def g(t, y):  # zero where some cylinder's angle past TDC, φ + π/2 − α_i, meets the valve's
+            x = load.valve_angles(y[0])
+            return 1.0 if x is None else math.sin(0.5 * d.n * (phi0 + omega * t + math.pi / 2.0 - x[which]))
+        return g
+
+    events = [valve(0), valve(1)]
     period = math.pi / omega  # dead centres every π/ω over the n cylinders' multiples
     cuts = np.arange(0.0, t_end, period / d.n)
     y = [theta0, 0.0]
     for a, b in zip(np.r_[cuts, t_end][:-1], np.r_[cuts, t_end][1:]):
-        y = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+        while a < b:
+            sol = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=rtol, atol=1e-15, events=events)
+            hits = [t for ts in sol.t_events for t in ts if t > a + 1e-12 * period]
+            if sol.status != 1 or not hits:
+                y, a = sol.y[:, -1], b
+                continue
+            a = min(hits)
+            y = sol.sol(a) if sol.sol is not None else sol.y_events[0][0]
+            y = solve_ivp(rhs, (a, min(a + 1e-9 * period, b)), y, method="DOP853", rtol=rtol, atol=1e-15).y[:, -1]
+            a = min(a + 1e-9 * period, b)
     return float(y[0])
 
 
@@ -78,11 +96,17 @@ def test_the_error_falls_with_the_tolerance_across_the_valve_kinks(design):
     w, t_end = 4000 * RPM, 0.03
     truth = reference(design, w, math.radians(12), t_end)
     errors = []
+    # the reference's own error, if DOP853's global error is proportional to rtol (Richardson over 10x)
+    floor = abs(reference(design, w, math.radians(12), t_end, rtol=1e-12) - truth) / 9.0
+    assert floor < 1e-12
     for rtol in (1e-6, 1e-8, 1e-10):
         (run,) = api.simulate(design, omega=w, t_end=t_end, theta0="12deg", rtol=rtol, atol=rtol * 1e-2, samples=3)
         errors.append(abs(run.theta[-1] - truth))
     assert errors[1] < 1e-9 and errors[2] < 1e-12
-    assert errors[0] > 30 * errors[1] and errors[1] > 30 * errors[2]  # each hundredfold tighter, ~300x smaller
+    # each hundredfold tighter tolerance: DOP853's local error per step ~ rtol with steps ~ rtol^(-1/8) gives a
+    # global error ~ rtol^(7/8), 56x smaller; 20x leaves a factor below 3 for the error constant, and the
+    # reference's floor is taken against each pair (the larger error lowered by it, the smaller raised)
+    assert errors[0] - floor > 20 * (errors[1] + floor) and errors[1] - floor > 20 * (errors[2] + floor)
 
 
 def test_the_ripple_rides_around_the_averaged_equilibrium(design):

@@ -160,14 +160,14 @@ def test_heavy_damping_runs_on_the_stiff_method_and_is_right():
     from scipy.integrate import solve_ivp
 
     from swash.analyses.simulation import simulate
-    from swash.analyses.simulation_batch import Eq10Batch
+    from swash.model.plate import PlateSystem
     from swash.analyses.speed_profile import SpeedProfile
 
     d = table1(1.0, 0, c=20.0)
     t0 = time.perf_counter()
     (r,) = simulate([d], SpeedProfile.constant(1000 * RPM), theta0=[0.1], t_end=5.0, samples=51)
     assert time.perf_counter() - t0 < 5.0 and r.integrator == "rodas"
-    b, zero = Eq10Batch([d], np.array([0]), SpeedProfile.constant(1000 * RPM)), np.zeros(1, dtype=int)
+    b, zero = PlateSystem([d], np.array([0]), SpeedProfile.constant(1000 * RPM)), np.zeros(1, dtype=int)
     ref = solve_ivp(lambda t, y: b.rhs(np.array([t]), y[None], zero)[0], (0, 5.0), [0.1, 0.0], method="Radau",
                     t_eval=r.t, rtol=1e-12, atol=1e-14, jac=lambda t, y: b.jac(np.array([t]), y[None], zero)[0])
     assert np.max(np.abs(r.theta - ref.y[0])) < 1e-6  # rtol 1e-8 on angles of 0.1-0.2 rad

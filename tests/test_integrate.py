@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from swash.numerics.integrate import STATUS_FAILED, STATUS_LIMIT, Stops, integrate_batch
+from swash.numerics.system import FunctionSystem
 
 RTOL, ATOL = 1e-10, 1e-12
 G = 9.81
@@ -18,7 +19,7 @@ def second_order(accel):
     def fun(t, y, idx):
         return np.stack([y[:, 1], accel(t, y[:, 0], y[:, 1], idx)], axis=1)
 
-    return fun
+    return FunctionSystem(fun)
 
 
 def harmonic(omega):

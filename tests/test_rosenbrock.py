@@ -13,11 +13,13 @@ from scipy.integrate import solve_ivp
 
 from swash.numerics import rosenbrock as ro
 from swash.numerics.integrate import STATUS_FAILED, STATUS_FINISHED, integrate_batch
+from swash.numerics.system import FunctionSystem
 
 
 def integrate(fun, jac, t_span, y0, t_eval, rtol=1e-6, atol=1e-9, dfdt=None):
     """The batch driver with the RODAS stepper (the way simulate runs stiff designs)."""
-    return integrate_batch(fun, t_span, y0, t_eval, rtol=rtol, atol=atol, method="rodas", jac=jac, dfdt=dfdt)
+    system = FunctionSystem(fun, jac, dfdt, autonomous=dfdt is None)
+    return integrate_batch(system, t_span, y0, t_eval, rtol=rtol, atol=atol, method="rodas")
 
 RTOL, ATOL = 1e-8, 1e-12
 

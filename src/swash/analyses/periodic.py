@@ -42,6 +42,7 @@ from ..model import gas_ripple as gr
 from ..model.coefficients import inertia_terms
 from ..model.gas_load import cycle_of
 from ..model.parameters import FOLLOWER_THETA_LIMIT
+from ..model.plate import ConstantSpeed, PlateSystem
 from ..numerics.periodic import OrbitBranch, PeriodicOrbit, PeriodicProblem, periodic_orbit, trace_orbits
 from .results import Source, Table
 
@@ -99,48 +100,11 @@ class Plate:
         return sorted(b for b in (x / omega for x in out) if 0.0 <= b < T)
 
     def problem(self, omega: float, crankcase: float) -> PeriodicProblem:
-        """y = (θ, θ'), y' = (θ', θ'') with the forcing of the cycle at φ = ω t (module doc).
-
-        fun and jac are plain float arithmetic; jac returns what fun computed at the same (t, y)
-        (the integrator always calls it right after fun there).
-        """
-        A, Bd, P0 = self.A, self.Bd, self.P0
-        d = self.design
-        c, k, theta_bar, M = float(d.c), float(d.k), float(d.theta_bar), float(d.moment)
-        w2 = omega * omega
-        load = gr.scalar_load(cycle_of(d), crankcase)
-        cache = [0.0, 0.0]
-
-        def fun(t, y):
-            th, v = y
-            F = load(omega * t, th)
-            tn = math.tan(th)
-            sec2 = 1.0 + tn * tn
-            S = sec2 * sec2
-            cs, sn = math.cos(th), math.sin(th)
-            m2 = A + 3.0 * P0 * S
-            G = (A * cs - Bd) * sn - P0 * tn * sec2  # tan θ + tan³θ = tan θ sec²θ
-            G1 = A * (cs * cs - sn * sn) - Bd * cs - P0 * sec2 * (1.0 + 3.0 * tn * tn)
-            acc = -(6.0 * P0 * S * tn * v * v + w2 * G + k * (th - theta_bar) - M - F.moment + c * v) / m2
-            cache[0] = -(6.0 * P0 * v * v * S * (4.0 * tn * tn + sec2) + w2 * G1 + k - F.moment_theta
-                         + acc * 12.0 * P0 * S * tn) / m2
-            cache[1] = -(12.0 * P0 * S * tn * v + c) / m2
-            return v, acc
-
-        def jac(t, y):
-            return (0.0, 1.0), (cache[0], cache[1])
-
-        half_n, valves = 0.5 * d.n, load.valve_angles
-
-        def switches(t, y):
-            """Zero where some cylinder's suction or discharge valve opens: x_i(t) = x_v(θ)."""
-            x = valves(y[0])
-            if x is None:
-                return 1.0, 1.0
-            a = omega * t + math.pi / 2.0
-            return math.sin(half_n * (a - x[0])), math.sin(half_n * (a - x[1]))
-
-        return PeriodicProblem(fun, jac, self.period(omega), self.breakpoints(omega), switches)
+        """y = (θ, θ'), y' = (θ', θ'') of eq. 10 with the forcing of the cycle at φ = ω t (module doc):
+        the plate system's plain-float row, with the valve openings as switches."""
+        system = PlateSystem([self.design.with_values(crankcase=crankcase)], speed=ConstantSpeed(omega),
+                             forcing="cycle")
+        return PeriodicProblem.of(system, self.period(omega), self.breakpoints(omega))
 
 
 def averaged_equilibrium(d: Design, omega: float, near: float) -> float | None:

@@ -7,6 +7,9 @@ the ``*_terms`` forms take the coefficients A, B + δJ3, MP0 directly, which may
 
 from __future__ import annotations
 
+import math
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from .basis import basis
@@ -75,43 +78,63 @@ def centrifugal_G_slope(theta, A, Bd, P0):
     return centrifugal_G(theta, A, Bd, P0, order=1)
 
 
-def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
-    """θ'' of eq. 10 from its coefficients (arrays allowed: one design per element).
+class Eq10(NamedTuple):
+    """θ'' of eq. 10 at one state and its partial derivatives (floats, or arrays elementwise)."""
 
-    M2(θ) θ'' = −6 MP(θ) tan θ θ'² − ω² G(θ) − k (θ − θ̄) + M − c θ'.
+    acceleration: Any
+    d_theta: Any
+    d_theta_dot: Any
+    d_omega: Any
+
+
+def eq10(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, dM=0.0, jacobian: bool = True) -> Eq10:
+    """θ'' of eq. 10 and ∂θ''/∂θ, ∂θ''/∂θ', ∂θ''/∂ω from the coefficients: the one kernel of the
+    equation of motion, for plain floats (``math``: shooting's right-hand side) and numpy arrays
+    (one design or state per element: the batches); a float θ takes the float path.
+
+    M2(θ) θ'' = −6 MP(θ) tan θ θ'² − ω² G(θ) − k (θ − θ̄) + M − c θ', MP = P0 sec⁴θ, M2 = A + 3 MP.
+    ``M`` is the whole moment on θ (the constant one plus a gas moment) and ``dM`` its ∂/∂θ at fixed t.
+    With S = sec⁴θ, t = tan θ: gyro = 6 P0 S t θ'², f = ω² G + k (θ − θ̄) − M, θ'' = −(gyro + f + c θ')/M2,
+    ∂θ''/∂θ = −[∂gyro/∂θ + ω² G' + k − dM + θ'' ∂M2/∂θ]/M2 with ∂(S t)/∂θ = S (4 t² + sec²θ) and
+    ∂M2/∂θ = 12 P0 S t. ``jacobian=False`` leaves the partials None (the batch's hot path).
     """
-    if np.isscalar(P0) and P0 == 0.0:  # eq. 11: no followers, no tan terms (the batch hot path)
-        f = omega**2 * (A * np.cos(theta) - Bd) * np.sin(theta) + k * (theta - theta_bar) - M
-        return -(f + c * theta_dot) / A
-    sec4 = 1.0 / np.cos(theta) ** 4
-    gyro = 6.0 * P0 * sec4 * np.tan(theta) * theta_dot**2
-    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + k * (theta - theta_bar) - M
-    return -(gyro + f + c * theta_dot) / (A + 3.0 * P0 * sec4)
-
-
-def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, dM=0.0):
-    """∂θ''/∂θ, ∂θ''/∂θ' and ∂θ''/∂ω of :func:`acceleration_terms` (eq. 10), elementwise.
-
-    ``dM`` is ∂M/∂θ of a moment that depends on θ (the gas moment), 0 for a constant one.
-
-    With S = sec⁴θ, t = tan θ: M2 = A + 3 P0 S, gyro = 6 P0 S t θ'², f = ω² G + k (θ − θ̄) − M
-    and θ'' = −(gyro + f + c θ')/M2, so ∂θ''/∂θ = −[∂gyro/∂θ + ω² G' + k + θ'' ∂M2/∂θ]/M2 with
-    ∂(S t)/∂θ = S (4 t² + sec²θ) and ∂M2/∂θ = 12 P0 S t.
-    """
-    G, G1 = centrifugal_G(theta, A, Bd, P0), centrifugal_G(theta, A, Bd, P0, order=1)
-    if np.isscalar(P0) and P0 == 0.0:
+    w2 = omega * omega
+    scalar = isinstance(theta, float)
+    if not scalar and np.isscalar(P0) and P0 == 0.0:  # eq. 11: no followers, no tan terms (the batch hot path)
+        cs, sn = np.cos(theta), np.sin(theta)
+        G = (A * cs - Bd) * sn
+        acc = -(w2 * (A * cs - Bd) * sn + k * (theta - theta_bar) - M + c * theta_dot) / A
+        if not jacobian:
+            return Eq10(acc, None, None, None)
+        G1 = A * (cs * cs - sn * sn) - Bd * cs
         shape = np.broadcast(theta, theta_dot, omega, A).shape
-        return (np.broadcast_to(-(omega**2 * G1 + k - dM) / A, shape), np.broadcast_to(-c / A, shape),
-                np.broadcast_to(-2.0 * omega * G / A, shape))
-    t = np.tan(theta)
+        return Eq10(acc, np.broadcast_to(-(w2 * G1 + k - dM) / A, shape), np.broadcast_to(-c / A, shape),
+                    np.broadcast_to(-2.0 * omega * G / A, shape))
+    g = basis(theta, 1)
+    G = A * g[0][0] - Bd * g[0][1] - P0 * g[0][2]
+    t = math.tan(theta) if scalar else np.tan(theta)
     sec2 = 1.0 + t * t
     S = sec2 * sec2
     M2 = A + 3.0 * P0 * S
-    acc = acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M)
-    d_gyro = 6.0 * P0 * theta_dot**2 * S * (4.0 * t * t + sec2)
-    d_theta = -(d_gyro + omega**2 * G1 + k - dM + acc * 12.0 * P0 * S * t) / M2
+    acc = -(6.0 * P0 * S * t * theta_dot * theta_dot + w2 * G + k * (theta - theta_bar) - M + c * theta_dot) / M2
+    if not jacobian:
+        return Eq10(acc, None, None, None)
+    G1 = A * g[1][0] - Bd * g[1][1] - P0 * g[1][2]
+    d_gyro = 6.0 * P0 * theta_dot * theta_dot * S * (4.0 * t * t + sec2)
+    d_theta = -(d_gyro + w2 * G1 + k - dM + acc * 12.0 * P0 * S * t) / M2
     d_theta_dot = -(12.0 * P0 * S * t * theta_dot + c) / M2
-    return d_theta, d_theta_dot, -2.0 * omega * G / M2
+    return Eq10(acc, d_theta, d_theta_dot, -2.0 * omega * G / M2)
+
+
+def acceleration_terms(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M):
+    """θ'' of eq. 10 from its coefficients (:func:`eq10`; arrays allowed: one design per element)."""
+    return eq10(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, jacobian=False).acceleration
+
+
+def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, dM=0.0):
+    """∂θ''/∂θ, ∂θ''/∂θ' and ∂θ''/∂ω of eq. 10 (:func:`eq10`), elementwise; ``dM`` = ∂M/∂θ."""
+    e = eq10(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M, dM)
+    return e.d_theta, e.d_theta_dot, e.d_omega
 
 
 def gas_load(theta, d: Design, order: int = 0):

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ class BatchResult:
 
 
 def integrate_batch(
-    fun: Callable[..., np.ndarray],
+    system: Any,
     t_span: tuple[float, float],
     y0: np.ndarray,
     t_eval: np.ndarray,
@@ -71,36 +72,30 @@ def integrate_batch(
     max_step: float = np.inf,
     progress: Callable[[float], object] | None = None,
     method: str = "dop853",
-    jac: Callable[..., np.ndarray] | None = None,
-    dfdt: Callable[..., np.ndarray] | None = None,
-    step_limit: Callable[..., np.ndarray] | None = None,
 ) -> BatchResult:
-    """Integrate m independent trajectories y' = fun(t, y) with DOP853 (or RODAS for stiff ones).
+    """Integrate m independent trajectories y' = f(t, y) of a system (:mod:`.system`) with DOP853, or
+    with the L-stable RODAS of :mod:`.rosenbrock` for stiff ones (``method="rodas"``: it uses the
+    system's ``jac`` and, unless the system is ``autonomous``, its ``dfdt``).
 
-    ``fun(t, y, idx=idx)`` gets the times (j,), states (j, d) and trajectory
-    indices (j,) of the active rows and returns their derivatives (j, d).
-    ``y0`` is (m, d); ``t_eval`` a sorted grid inside ``t_span``; ``atol`` a
-    scalar or (d,).  ``stops`` (requires d == 2) adds impacts and sticking on
-    component 0; a trajectory whose |y[0]| reaches ``q_limit`` (or, for a pair
-    ``(lo, hi)`` of arrays, whose y[0] leaves [lo, hi]) ends with status 1.  ``progress(fraction)`` is called now and then. ``method="rodas"`` takes
-    the L-stable Rosenbrock stepper of :mod:`.rosenbrock` instead, which needs the
-    Jacobians ``jac(t, y, idx=idx)`` (j, d, d) and, for a non-autonomous problem,
-    ``dfdt(t, y, idx=idx)`` (j, d). ``step_limit(t, y, idx)`` (j,), if given, is the longest
-    step each row may take from (t, y): a step that would pass it ends exactly there (where
-    the right-hand side has a kink, say).
+    The system's ``rhs(t, y, idx)`` gets the times (j,), states (j, d) and trajectory indices (j,) of
+    the active rows. ``y0`` is (m, d); ``t_eval`` a sorted grid inside ``t_span``; ``atol`` a scalar or
+    (d,). ``stops`` (on the system's mechanical pair, components 0 and 1) adds impacts and sticking; a
+    trajectory whose |y[0]| reaches ``q_limit`` (or, for a pair ``(lo, hi)`` of arrays, whose y[0]
+    leaves [lo, hi]) ends with status 1. ``progress(fraction)`` is called now and then. The system's
+    ``step_limit(t, y, idx)`` (j,), where it has one, is the longest step each row may take from
+    (t, y): a step that would pass it ends exactly there (where the right-hand side has a kink, say).
     """
     if method == "dop853":
         stepper = Dop853()
     elif method == "rodas":
         from .rosenbrock import Rodas
 
-        if jac is None:
-            raise ValueError("method 'rodas' needs the Jacobian jac")
-        stepper = Rodas(lambda t, y, idx: jac(t, y, idx=idx),
-                        None if dfdt is None else (lambda t, y, idx: dfdt(t, y, idx=idx)))
+        dfdt = None if getattr(system, "autonomous", False) else getattr(system, "dfdt", None)
+        stepper = Rodas(system.jac, dfdt)
     else:
         raise ValueError(f"unknown method {method!r}; 'dop853' or 'rodas'")
-    batch = _Batch(fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper, step_limit)
+    batch = _Batch(system.rhs, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper,
+                   getattr(system, "step_limit", None))
     batch.run(progress)
     return batch.result()
 
@@ -152,7 +147,7 @@ class _Batch:
     def call(self, t, y, idx):
         """Evaluate fun on rows idx, counting calls."""
         self.nfev += 1
-        dy = np.asarray(self.fun(t, y, idx=idx), dtype=float)
+        dy = np.asarray(self.fun(t, y, idx), dtype=float)
         if dy.shape != y.shape:
             raise ValueError(f"fun returned shape {dy.shape}, expected {y.shape}")
         return dy

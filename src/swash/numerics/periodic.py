@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .system import point_functions
 from .variational import Flow, integrate_variational
 
 RTOL = 1e-12  # integration tolerances
@@ -60,6 +61,13 @@ class PeriodicProblem:
     period: float
     breakpoints: Sequence[float] = ()
     switches: Callable | None = None
+
+    @classmethod
+    def of(cls, system, period: float, breakpoints: Sequence[float] = (), row: int = 0) -> PeriodicProblem:
+        """The periodic problem of one row of a system (:mod:`.system`): its plain-float functions and
+        switches, with the period and the breakpoints in [0, period) where f has kinks in t."""
+        point = point_functions(system, row)
+        return cls(point.fun, point.jac, period, tuple(breakpoints), point.switches)
 
     def __post_init__(self):
         if not (math.isfinite(self.period) and self.period > 0):

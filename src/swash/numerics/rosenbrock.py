@@ -216,7 +216,7 @@ class Rodas:
         self.njev += 1
         J = np.asarray(self.jac(t, y, idx), dtype=float)
         ft = None if self.dfdt is None else np.asarray(self.dfdt(t, y, idx), dtype=float)
-        y_new, err, dense = step(lambda tt, yy, ii: call(tt, yy, ii), t, y, f, J, h, idx, ft)
+        y_new, err, dense = step(call, t, y, f, J, h, idx, ft)
         norm = error_norm(err, y, y_new, rtol, atol)
         f_new = np.full_like(y_new, np.nan)
         finite = np.isfinite(norm) & np.isfinite(y_new).all(axis=1)

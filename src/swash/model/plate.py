@@ -1,0 +1,233 @@
+"""The swash plate as a system of the numerics: y = (θ, θ'), y' = (θ', θ'') of eq. 10 (eq. 11 without
+followers) on the rows of a batch (``swash.numerics.system`` describes the protocol).
+
+Each row is one run of one design (``di`` maps rows to designs). The shaft speed ω(t) is a
+``speed`` object (``speed(t)``, ``speed.rate(t)``, ``speed.angle(t)`` = ∫ω dt and
+``speed.constant_speed``: :class:`ConstantSpeed`, or a simulation's speed profile). With a gas cycle
+the moment on θ is its cycle average M_gas(θ; Pc) (``forcing="averaged"``) or the forcing of the
+cylinders Fθ(φ(t), θ) (``"cycle"``), φ(t) = φ0 + ∫ω dt; the cycle forcing has kinks at the dead
+centres and valve events, and ``step_limit`` ends every step on the next one (predicted from the
+state at its start). θ'' and its partials come from the one kernel :func:`swash.model.equations.eq10`.
+
+Inputs (constant values, for continuation and linear models): ``omega``, ``moment`` and, with a gas
+cycle, ``crankcase`` (Pc enters Fθ as −n a r sec²θ Pc, averaged or not: Σ_i sin ψ_i = 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import cached_property
+
+import numpy as np
+
+from .coefficients import Coefficients
+from .design import Design
+from .equations import eq10
+from .gas_ripple import ScalarLoad, scalar_load
+
+TERMS = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
+FORCINGS = ("cycle", "averaged")
+"""How the gas acts on the plate: the cylinders' pulses, or their cycle average."""
+PHI_STEP = 1e-6
+"""The step [rad] of the central difference ∂Fθ/∂φ (the stiff integrator's ∂f/∂t)."""
+
+
+@dataclass(frozen=True)
+class ConstantSpeed:
+    """ω(t) = ω: the speed object of a steady analysis."""
+
+    value: float
+
+    def __call__(self, t):
+        return self.value + 0.0 * np.asarray(t, dtype=float)
+
+    def rate(self, t):
+        return 0.0 * np.asarray(t, dtype=float)
+
+    def angle(self, t):
+        return self.value * np.asarray(t, dtype=float)
+
+    constant_speed = True
+
+
+class PlateSystem:
+    """Eq. 10 for the runs of a batch (module doc): designs, the design index of each row, ω(t)."""
+
+    states = ("theta", "theta_dot")
+    mechanical = (0, 1)
+
+    def __init__(self, designs: list[Design], di=None, speed=None, forcing: str = "averaged", phi0: float = 0.0,
+                 coefficients: Coefficients | None = None):
+        self.designs = list(designs)
+        self.di = np.zeros(1, dtype=int) if di is None else np.asarray(di, dtype=int)
+        self.speed = ConstantSpeed(0.0) if speed is None else speed
+        self.forcing, self.phi0 = forcing, float(phi0)
+        self.coef = Coefficients.of(self.designs) if coefficients is None else coefficients
+        self.single = len(self.designs) == 1
+        self.cycle = forcing == "cycle" and self.coef.gas is not None
+        self._w = float(self.speed(0.0)) if self.speed.constant_speed else None
+        self.inputs = ("omega", "moment") + (("crankcase",) if self.coef.gas is not None else ())
+
+    # -- the protocol ------------------------------------------------------------------------------
+    def with_inputs(self, **values) -> PlateSystem:
+        """The same rows at other constant inputs (omega, moment, crankcase; one value or one per design)."""
+        unknown = set(values) - set(self.inputs)
+        if unknown:
+            raise ValueError(f"unknown inputs {sorted(unknown)}; the plate has {', '.join(self.inputs)}")
+        coef, speed = self.coef, self.speed
+        if "omega" in values:
+            speed = ConstantSpeed(float(values["omega"]))
+        if "moment" in values:
+            coef = replace(coef, M=np.broadcast_to(np.asarray(values["moment"], dtype=float), coef.M.shape).copy())
+        if "crankcase" in values:
+            gas = coef.gas
+            pc = np.broadcast_to(np.asarray(values["crankcase"], dtype=float), gas.crankcase.shape).copy()
+            coef = replace(coef, gas=replace(gas, crankcase=pc))
+        return PlateSystem(self.designs, self.di, speed, self.forcing, self.phi0, coef)
+
+    def rhs(self, t, y, idx):
+        e = self._eq10(t, y, idx, jacobian=False)
+        return np.stack([y[:, 1], e.acceleration], axis=1)
+
+    def jac(self, t, y, idx):
+        e = self._eq10(t, y, idx)
+        J = np.zeros((len(y), 2, 2))
+        J[:, 0, 1] = 1.0
+        J[:, 1, 0], J[:, 1, 1] = e.d_theta, e.d_theta_dot
+        return J
+
+    def dfdu(self, t, y, idx):
+        """∂f/∂(ω, M[, Pc]): (0, ∂θ''/∂ω), (0, 1/M2) and (0, −n a r sec²θ / M2)."""
+        e = self._eq10(t, y, idx)
+        m2 = self._m2(idx, y[:, 0])
+        cols = [e.d_omega, 1.0 / m2]
+        if self.coef.gas is not None:
+            g = self._coef(idx).gas
+            cols.append(-g.n * np.pi * g.bore**2 / 4.0 * g.r / np.cos(y[:, 0]) ** 2 / m2)
+        out = np.zeros((len(y), 2, len(cols)))
+        out[:, 1, :] = np.stack(np.broadcast_arrays(*cols), axis=1)
+        return out
+
+    def dfdt(self, t, y, idx):
+        """∂f/∂t through ω(t) (ramps and tables) and, with the cycle forcing, through φ(t):
+        ∂Fθ/∂φ · ω / M2, ∂Fθ/∂φ by a central difference."""
+        w = self.speed(t)
+        out = self._eq10(t, y, idx).d_omega * self.speed.rate(t)
+        if self.cycle:
+            gas, phi = self._coef(idx).gas, self.phi(t)
+            pulse = gas.instant(phi + PHI_STEP, y[:, 0]).moment - gas.instant(phi - PHI_STEP, y[:, 0]).moment
+            out = out + pulse / (2.0 * PHI_STEP) * w / self._m2(idx, y[:, 0])
+        return np.stack([np.zeros(len(y)), out], axis=1)
+
+    @property
+    def autonomous(self) -> bool:
+        """f does not depend on t: a constant speed and no cycle forcing."""
+        return bool(self.speed.constant_speed) and not self.cycle
+
+    @property
+    def step_limit(self):
+        """The longest step of each row, with the cycle forcing (None without: f has no kinks in t)."""
+        return self._time_to_next_kink if self.cycle else None
+
+    def _time_to_next_kink(self, t, y, idx):
+        """The time to the next kink of Fθ (dead centres and valve events at the current θ), φ(t + Δt)
+        from ω and dω/dt at t."""
+        dphi = self._coef(idx).gas.angle_to_next_kink(self.phi(t), y[:, 0])
+        w, rate = self.speed(t), self.speed.rate(t)
+        root = np.sqrt(np.maximum(w * w + 2.0 * rate * dphi, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt = 2.0 * dphi / (w + root)
+        return np.where(np.isfinite(dt) & (dt > 0.0), dt, np.inf)
+
+    def point(self, row: int = 0):
+        """(fun, jac, switches) of row ``row`` in plain floats (the shooting loop): eq. 10 by :func:`eq10`
+        on floats, the cycle's forcing by :class:`swash.model.gas_ripple.ScalarLoad`, and the valve
+        openings as switches (None without the cycle forcing)."""
+        return _point_functions(self, row)
+
+    # -- helpers ----------------------------------------------------------------------------------
+    def phi(self, t):
+        """The shaft angle φ(t) = φ0 + ∫ω dt (piston 1 at ψ = φ)."""
+        return self.phi0 + self.speed.angle(t)
+
+    @cached_property
+    def _one(self) -> Coefficients:
+        return self.coef.take(0)
+
+    def _coef(self, rows) -> Coefficients:
+        return self._one if self.single else self.coef.take(self.di[rows])
+
+    def _m2(self, rows, theta):
+        c = self._coef(rows)
+        sec2 = 1.0 / np.cos(theta) ** 2
+        return c.A + 3.0 * c.P0 * sec2 * sec2
+
+    def _eq10(self, t, y, idx, jacobian: bool = True):
+        """eq10 on the rows, the moment M plus the gas moment (averaged, or the cylinders' Fθ(φ(t), θ))."""
+        c = self._coef(idx)
+        theta = y[:, 0]
+        M, dM = c.M, 0.0
+        if c.gas is not None:
+            if self.cycle:
+                load = c.gas.instant(self.phi(t), theta)
+                M, dM = M + load.moment, load.moment_theta
+            else:
+                gas = c.gas.moment(theta, 1 if jacobian else 0)
+                M, dM = M + gas[0], (gas[1] if jacobian else 0.0)
+        w = self._w if self._w is not None else self.speed(t)
+        return eq10(theta, y[:, 1], w, c.A, c.Bd, c.P0, c.c, c.k, c.theta_bar, M, dM, jacobian)
+
+
+def _point_functions(system: PlateSystem, row: int):
+    """(fun, jac, switches) of one row in plain floats; jac returns what fun computed at the same (t, y)."""
+    c = system.coef.take(int(system.di[row]) if not system.single else 0)
+    A, Bd, P0, cc, k, theta_bar, M = (float(getattr(c, name)) for name in TERMS)
+    speed = system.speed
+    w_const = system._w
+    load: ScalarLoad | None = None
+    averaged = None
+    if c.gas is not None:
+        g = c.gas
+        if system.cycle:
+            from .gas_load import cycle_of
+
+            design = system.designs[int(system.di[row]) if not system.single else 0]
+            load = scalar_load(cycle_of(design), float(g.crankcase))
+        else:
+            averaged = g
+    phi0 = system.phi0
+    cache = [0.0, 0.0]
+
+    def fun(t, y):
+        th, v = float(y[0]), float(y[1])
+        w = w_const if w_const is not None else float(speed(t))
+        moment, d_moment = M, 0.0
+        if load is not None:
+            phi = phi0 + (w_const * t if w_const is not None else float(speed.angle(t)))
+            F = load(phi, th)
+            moment, d_moment = M + F.moment, F.moment_theta
+        elif averaged is not None:
+            gas = averaged.moment(np.array([th]), 1)
+            moment, d_moment = M + float(gas[0, 0]), float(gas[1, 0])
+        e = eq10(th, v, w, A, Bd, P0, cc, k, theta_bar, moment, d_moment)
+        cache[0], cache[1] = e.d_theta, e.d_theta_dot
+        return v, e.acceleration
+
+    def jac(t, y):
+        return (0.0, 1.0), (cache[0], cache[1])
+
+    switches = None
+    if load is not None:
+        valves, half_n = load.valve_angles, 0.5 * float(c.gas.n)
+
+        def switches(t, y):
+            """Zero where some cylinder's suction or discharge valve opens: x_i(t) = x_v(θ)."""
+            x = valves(float(y[0]))
+            if x is None:
+                return 1.0, 1.0
+            phi = phi0 + (w_const * t if w_const is not None else float(speed.angle(t)))
+            a = phi + math.pi / 2.0
+            return math.sin(half_n * (a - x[0])), math.sin(half_n * (a - x[1]))
+
+    return fun, jac, switches
