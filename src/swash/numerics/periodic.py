@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .roots import RootError, illinois
 from .system import point_functions
 from .variational import Flow, integrate_variational
 
@@ -282,24 +283,35 @@ class _Sweep:
 
 
 def _locate_crossing(sw, kind, a, b) -> OrbitSpecialPoint | None:
-    """Illinois regula falsi in p on the test function `kind` between bracketing points."""
+    """Illinois regula falsi (:func:`~swash.numerics.roots.illinois`) in p on the test function `kind`
+    between bracketing points; each orbit is shot from the interpolation of the two nearest tried."""
     (pa, oa, ga), (pb, ob, gb) = a, b
-    side, p_last = 0, pb
-    for _ in range(LOCATE_MAXIT):
-        p = (pa * gb - pb * ga) / (gb - ga)
-        o = sw.shoot(p, oa.y0 + (ob.y0 - oa.y0) * (p - pa) / (pb - pa))
+    tried = {pa: oa, pb: ob}
+    last, converged = [pb], [False]
+
+    def test(p):
+        below = max((q for q in tried if q <= p), default=min(tried))
+        above = min((q for q in tried if q >= p), default=max(tried))
+        ya, yb = tried[below].y0, tried[above].y0
+        guess = ya if above == below else ya + (yb - ya) * (p - below) / (above - below)
+        o = sw.shoot(p, guess)
         if not o.converged:
-            return None
-        g = crossing_functions(o.monodromy)[kind]
-        if g == 0 or abs(p - p_last) <= LOCATE_TOL * sw.p_scale:
-            break
-        p_last = p
-        if (g > 0) == (gb > 0):
-            pb, ob, gb, ga, side = p, o, g, ga * 0.5 if side == -1 else ga, -1
-        else:
-            pa, oa, ga, gb, side = p, o, g, gb * 0.5 if side == 1 else gb, 1
-    else:
+            raise RootError(o.message)
+        tried[p] = o
+        return crossing_functions(o.monodromy)[kind]
+
+    def settled(_a, _b, p):
+        converged[0] = abs(p - last[0]) <= LOCATE_TOL * sw.p_scale
+        last[0] = p
+        return converged[0]
+
+    try:
+        *_, p = illinois(test, pa, pb, ga, gb, done=settled, maxit=LOCATE_MAXIT)
+    except RootError:
         return None
+    o = tried[p]
+    if not (converged[0] or crossing_functions(o.monodromy)[kind] == 0):
+        return None  # no convergence in LOCATE_MAXIT steps
     if kind == "neimark_sacker" and not np.any(np.abs(o.multipliers.imag) > IMAG_TOL):
         return None  # two real multipliers with product 1: no bifurcation
     return OrbitSpecialPoint(kind, float(p), o.y0, o.multipliers)

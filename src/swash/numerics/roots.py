@@ -3,7 +3,9 @@
 * :func:`newton_2x2`: Newton on a 2 × 2 system (special points of curves, fold curves);
 * :func:`newton_bracketed`: scalar Newton kept inside a bracket by bisection;
 * :func:`bracketed_roots`: vectorised bracketing (Illinois with bisection), one root per element, for many
-  problems at once.
+  problems at once;
+* :func:`illinois`: scalar Illinois regula falsi on a bracket whose every value is costly (a corrected
+  point on a curve, a shot orbit, a trial step), ended by the caller's own test.
 """
 
 from __future__ import annotations
@@ -118,3 +120,32 @@ def bracketed_roots(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: 
             side = np.where(active, moved, side)
             before, last = np.where(active, last, before), np.where(active, width, last)
     return np.where(f_lo == 0.0, lo, np.where(f_hi == 0.0, hi, 0.5 * (lo + hi)))
+
+
+def illinois(fn: Callable[[float], float], a: float, b: float, fa: float, fb: float, *,
+             done: Callable[[float, float, float], bool], maxit: int, inside: float = 0.0) -> tuple[float, float, float]:
+    """Illinois regula falsi on the bracket between a and b, where fa = fn(a) and fb = fn(b) have
+    opposite signs (sign: ``> 0`` or not). Each step evaluates fn at the secant point (kept at least
+    ``inside`` of the bracket away from its ends) and replaces the end of the same sign, halving the
+    other end's value when the same end moved twice running. Stops when ``done(a, b, x)`` holds for
+    the bracket and the last point x, when fn(x) is exactly 0 (a = b = x), or after ``maxit`` steps.
+    Returns (a, b, x). fn may raise :class:`RootError` to give up; it propagates.
+    """
+    side, x = 0, b
+    for _ in range(maxit):
+        x = (a * fb - b * fa) / (fb - fa)
+        if inside:
+            lo, hi = min(a, b), max(a, b)
+            x = min(max(x, lo + inside * (hi - lo)), hi - inside * (hi - lo))
+        fx = fn(x)
+        if fx == 0.0:
+            return x, x, x
+        if (fx > 0) == (fa > 0):
+            a, fa = x, fx
+            fb, side = (0.5 * fb if side == -1 else fb), -1
+        else:
+            b, fb = x, fx
+            fa, side = (0.5 * fa if side == 1 else fa), 1
+        if done(a, b, x):
+            break
+    return a, b, x

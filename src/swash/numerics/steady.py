@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .roots import RootError, illinois
 from .system import derivative_in_inputs, evaluate, input_index
 
 NEWTON_MAXIT = 30
@@ -275,7 +276,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
         if got is None:
             ds *= SHRINK
             if ds < ds_min:
-                status, message = -1, f"stalled at {name} = {z[-1] * width!r} (the step fell below its minimum)"
+                status, message = -1, f"stalled at {name} = {float(z[-1] * width)!r} (the step fell below its minimum)"
                 break
             continue
         _locate_all(curve, z, t, z_new, t_new, tol, specials, unlocated)
@@ -284,7 +285,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
         if callback:
             callback(float(z_new[-1] * width), z_new[:-1] * curve.scale)
         if ended:
-            status, message = 0, f"reached {name} = {(hi_p if z_new[-1] >= hi_p else lo_p) * width!r}"
+            status, message = 0, f"reached {name} = {float((hi_p if z_new[-1] >= hi_p else lo_p) * width)!r}"
             break
         z, t = z_new, t_new
         ds = min(ds * GROW, ds_max) if its <= EASY else ds
@@ -303,8 +304,9 @@ def _left_box(curve: _Curve, z: np.ndarray) -> str:
     names = tuple(curve.system.states)
     for k in range(curve.d):
         if y[k] <= lo[k] * (1 + 1e-12) or y[k] >= hi[k] * (1 - 1e-12):
-            return f"the branch leaves the states' range at {names[k]} = {y[k]!r} ({curve.name} = {z[-1] * curve.span!r})"
-    return f"the branch leaves the states' range ({curve.name} = {z[-1] * curve.span!r})"
+            return (f"the branch leaves the states' range at {names[k]} = {float(y[k])!r} "
+                    f"({curve.name} = {float(z[-1] * curve.span)!r})")
+    return f"the branch leaves the states' range ({curve.name} = {float(z[-1] * curve.span)!r})"
 
 
 def _unit(d: int, k: int) -> np.ndarray:
@@ -328,28 +330,24 @@ def _locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
 
 
 def _locate(curve: _Curve, kind: str, za, ta, zb, ga: float, gb: float, tol: float) -> SpecialPoint | str | None:
-    """Illinois regula falsi in the arclength σ from a: the trial point is the corrected point on the
-    hyperplane ta·(z − za) = σ. Returns the point, None (not a point of this kind), or why it failed."""
-    lo, hi, f_lo, f_hi, side = 0.0, float(ta @ (zb - za)), ga, gb, 0
-    z = zb
-    for _ in range(LOCATE_MAXIT):
-        if hi - lo <= LOCATE_TOL:
-            break
-        s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-        s = min(max(s, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo)) if hi - lo > 1e3 * LOCATE_TOL else 0.5 * (lo + hi)
+    """Illinois regula falsi (:func:`~swash.numerics.roots.illinois`) in the arclength σ from a: each
+    trial is the corrected point on the hyperplane ta·(z − za) = σ. Returns the point, None (not a
+    point of this kind), or why it failed."""
+    found: dict[float, np.ndarray] = {}
+
+    def test(s):
         got = curve.correct(za + s * ta, ta, float(ta @ za) + s, min(tol, 1e-13), NEWTON_MAXIT)
         if got is None:
-            return "the corrector failed on the way"
-        z = got[0]
-        g = _tests(curve, z, curve.tangent(z, ta))[kind]
-        if g == 0.0:
-            break
-        if (g > 0) == (f_lo > 0):
-            lo, f_lo = s, g
-            f_hi, side = (0.5 * f_hi if side == 1 else f_hi), 1
-        else:
-            hi, f_hi = s, g
-            f_lo, side = (0.5 * f_lo if side == -1 else f_lo), -1
+            raise RootError("the corrector failed on the way")
+        found[s] = got[0]
+        return _tests(curve, got[0], curve.tangent(got[0], ta))[kind]
+
+    try:
+        *_, s = illinois(test, 0.0, float(ta @ (zb - za)), ga, gb, done=lambda a, b, _x: abs(b - a) <= LOCATE_TOL,
+                         maxit=LOCATE_MAXIT, inside=1e-3)
+    except RootError as exc:
+        return str(exc)
+    z = found[s]
     eig = curve.eigenvalues(z)
     if kind == "hopf":
         spread = float(np.max(np.abs(eig))) or 1.0

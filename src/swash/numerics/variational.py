@@ -18,6 +18,8 @@ from operator import mul
 
 import numpy as np
 
+from .roots import illinois
+
 SAFETY = 0.9  # step size control, as scipy's DOP853
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
@@ -238,20 +240,19 @@ def _augmented(fun, jac, d, variational):
     return rhs2 if variational and d == 2 else rhs
 
 
-def _initial_step(rhs, t0, z0, k0, d, interval, rtol, atol):
-    """scipy's select_initial_step on the state components."""
-    sc = [a + rtol * abs(y) for a, y in zip(atol, z0[:d])]
-    d0 = math.sqrt(sum((y / s) ** 2 for y, s in zip(z0, sc)) / d)
-    d1 = math.sqrt(sum((f / s) ** 2 for f, s in zip(k0, sc)) / d)
-    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    k1 = rhs(t0 + h0, _combine([(0, 1.0)], [k0], h0, z0))
-    d2 = math.sqrt(sum(((b - a) / s) ** 2 for a, b, s in zip(k0, k1, sc)) / d) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (-ERROR_EXPONENT)
-    return min(100 * h0, h1, interval)
+def _initial_step(rhs, t0, z0, k0, d, m, interval, rtol, atol):
+    """scipy's select_initial_step (:func:`swash.numerics.dop853.select_initial_step`) on the state
+    components: one row, its derivative from ``rhs`` with the rest of z0 carried along."""
+    from .dop853 import select_initial_step
+
+    rest = z0[d:m]
+
+    def call(t, y, idx):
+        return np.array([rhs(float(t[0]), list(y[0]) + rest)[:d]])
+
+    y0, f0 = np.array([z0[:d]]), np.array([k0[:d]])
+    return float(select_initial_step(call, np.zeros(1, dtype=int), t0, y0, f0, t0 + interval, rtol, np.asarray(atol),
+                                     interval, ERROR_EXPONENT)[0])
 
 
 def _error_norm(e5, e3, h, z, z_new, d, rtol, atol):
@@ -269,11 +270,12 @@ def _error_norm(e5, e3, h, z, z_new, d, rtol, atol):
 def _locate_switch(step, rhs, switches, t, h, z, d, m, k0, g, g_trial, rtol):
     """Where the step from t to t + h first crosses a switch (``g_trial`` at t + h crosses one).
 
-    Illinois regula falsi on the step length s for g_j(t + s, y(t + s; s)), each value from one
-    step of length s (continuous in s, smooth before the zero), until the bracket (lo, hi] is
-    narrow beside lo; then on the dense output of the step to lo, extended past its end by at most
-    SWITCH_EXTEND of it (no more steps), to a bracket below rtol * h. A switch crossed earlier is
-    located next. Returns (lo, width, rhs evaluations): the zero lies in (t + lo, t + lo + width].
+    Illinois regula falsi (:func:`~swash.numerics.roots.illinois`) on the step length s for
+    g_j(t + s, y(t + s; s)), each value from one step of length s (continuous in s, smooth before the
+    zero), until the bracket (lo, hi] is narrow beside lo; then on the dense output of the step to lo,
+    extended past its end by at most SWITCH_EXTEND of it (no more steps), to a bracket below rtol * h.
+    A switch crossed earlier is located next. Returns (lo, width, rhs evaluations): the zero lies in
+    (t + lo, t + lo + width].
     """
     n_stages, evals = _tableau()["n"], 0
     tol = max(rtol * h, 4 * math.ulp(max(abs(t), abs(t + h))))
@@ -283,37 +285,39 @@ def _locate_switch(step, rhs, switches, t, h, z, d, m, k0, g, g_trial, rtol):
         if not crossed:
             return lo, hi - lo, evals
         j = min(crossed, key=lambda i: g[i] / (g[i] - g_end[i]))  # the first by a linear guess
-        lo, hi, f_lo, f_hi, g_lo, side, at_lo = 0.0, end, g[j], g_end[j], g, 0, None
+        seen = {0.0: g, end: g_end}  # the switch values at each step length tried
 
-        def value(s, j=j):
+        def by_steps(s, j=j):
             nonlocal evals
-            if at_lo is not None and s > at_lo[0]:  # on the dense output of the step to lo, past its end
-                y = _dense_value(at_lo[1], at_lo[2], s / at_lo[0], d)  # in units of that step (lo moves on)
-            else:
-                y = step(rhs, t, s, z, z[:m], k0, t + s)[1][:d]
-                evals += n_stages
-            return [float(v) for v in switches(t + s, y)]
+            evals += n_stages
+            seen[s] = [float(v) for v in switches(t + s, step(rhs, t, s, z, z[:m], k0, t + s)[1][:d])]
+            return seen[s][j]
 
-        for _ in range(SWITCH_MAXIT):
+        def near(lo, hi, _x):
+            return hi - lo <= tol or hi - lo <= SWITCH_EXTEND * lo
+
+        lo, hi = 0.0, end
+        while hi - lo > tol:
+            lo, hi, _ = illinois(by_steps, lo, hi, seen[lo][j], seen[hi][j], done=near, maxit=SWITCH_MAXIT,
+                                 inside=0.01)
             if hi - lo <= tol:
                 break
-            s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-            s = min(max(s, lo + 0.01 * (hi - lo)), hi - 0.01 * (hi - lo))  # stay well inside
-            g_s = value(s)
-            if (g_s[j] > 0) == (g[j] > 0):
-                lo, f_lo, g_lo, f_hi, side = s, g_s[j], g_s, f_hi * 0.5 if side == -1 else f_hi, -1
-                if at_lo is None and hi - lo <= SWITCH_EXTEND * lo:  # from now on: its dense output
-                    K, z_lo = step(rhs, t, lo, z, z[:m], k0, t + lo)[:2]
-                    at_lo = (lo, z[:d], [row[:d] for row in _dense_rows(rhs, t, lo, z, z_lo, K, m)])
-                    evals += n_stages + 3
-                    g_far = value(hi)
-                    if (g_far[j] > 0) == (g[j] > 0):  # no zero on the dense output: steps again
-                        at_lo = None
-                    else:
-                        f_hi, side = g_far[j], 0
+            K, z_lo = step(rhs, t, lo, z, z[:m], k0, t + lo)[:2]  # from now on: its dense output
+            base, rows, at = z[:d], [row[:d] for row in _dense_rows(rhs, t, lo, z, z_lo, K, m)], lo
+            evals += n_stages + 3
+
+            def on_dense(s, j=j, base=base, rows=rows, at=at):
+                seen[s] = [float(v) for v in switches(t + s, _dense_value(base, rows, s / at, d))]
+                return seen[s][j]
+
+            if (on_dense(hi) > 0) == (g[j] > 0):  # no zero on the dense output: steps again, to the end
+                lo, hi, _ = illinois(by_steps, lo, hi, seen[lo][j], seen[hi][j],
+                                     done=lambda a, b, _x: b - a <= tol, maxit=SWITCH_MAXIT, inside=0.01)
             else:
-                hi, f_hi, f_lo, side = s, g_s[j], f_lo * 0.5 if side == 1 else f_lo, 1
-        end, g_end = lo, g_lo  # the zero of j lies in (lo, hi]: was another crossed before lo?
+                lo, hi, _ = illinois(on_dense, lo, hi, seen[lo][j], seen[hi][j],
+                                     done=lambda a, b, _x: b - a <= tol, maxit=SWITCH_MAXIT, inside=0.01)
+            break
+        end, g_end = lo, seen[lo]  # the zero of j lies in (lo, hi]: was another crossed before lo?
 
 
 def _far_side(rhs, switches, t, z, k, s, m, d):
@@ -383,7 +387,7 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
     nfev = 1
     stops = _stops(breakpoints, t0, t_end)
     if first_step is None:
-        first_step, nfev = _initial_step(rhs, t0, z, k0, d, stops[0] - t0, rtol, tols), 2
+        first_step, nfev = _initial_step(rhs, t0, z, k0, d, m, stops[0] - t0, rtol, tols), 2
     step, n_stages = _stepper(), _tableau()["n"]
     steps: list[tuple] = []
     t, h, ts, nrej = t0, first_step, [t0], 0

@@ -1,0 +1,66 @@
+"""The swash plate as an instance of the system protocol: the generic continuation and linear model of
+(θ, θ') against the plate's closed forms (the model notes, equilibria and their stability).
+
+Oracles: along an equilibrium curve in ω, ω²(θ) = −[k(θ − θ̄) − M]/[(A cos θ − B − δJ3) sin θ] (eq. 11);
+its folds where dω²/dθ = 0 (brentq); the linearisation M2 ξ'' + c ξ' + f_θ ξ = 0 with f_θ written here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from support import table1
+
+from swash.model.plate import ConstantSpeed, PlateSystem
+from swash.numerics.linear import linearize
+from swash.numerics.steady import trace_steady
+
+RPM = math.pi / 30.0
+
+
+def omega_squared(d, theta):
+    A, B, J3 = d.rho + d.mG * d.l**2, d.mG * d.r * d.l, 2.0 * d.rho
+    return -(d.k * (theta - d.theta_bar) - d.moment) / ((A * np.cos(theta) - B - d.delta * J3) * np.sin(theta))
+
+
+@pytest.mark.parametrize("delta", [0, 1])
+def test_the_equilibria_in_omega_and_their_folds(delta):
+    """Figs. 6-7: from rest at θ̄, the branch in ω to 1,500 rpm: the δ = 0 branch has no fold, the δ = 1
+    branch folds near 550 rpm (where the frictionless Table 1 plate jumps)."""
+    d = table1(1.0, delta)
+    plate = PlateSystem([d])
+    box = (np.array([math.radians(0.5), -np.inf]), np.array([math.radians(60.0), np.inf]))
+    branch = trace_steady(plate, "omega", [d.theta_bar, 0.0], (0.0, 1500 * RPM), scale=[1.0, 100.0], box=box,
+                          tol=1e-12)
+    th, w = branch.y[:, 0], branch.param
+    inside = w > 1.0  # ω²(θ) is 0/0 at rest
+    np.testing.assert_allclose(w[inside] ** 2, omega_squared(d, th[inside]), rtol=1e-10)
+    np.testing.assert_allclose(branch.y[:, 1], 0.0, atol=1e-12)
+
+    def slope(x, h=1e-6):
+        return (omega_squared(d, x + h) - omega_squared(d, x - h)) / (2 * h)
+
+    grid = np.linspace(th.min() + 1e-3, th.max() - 1e-3, 4001)
+    changes = np.flatnonzero(np.diff(np.sign(slope(grid))))
+    exact = sorted(brentq(slope, grid[i], grid[i + 1], xtol=1e-14) for i in changes)
+    found = sorted(s.y[0] for s in branch.special_points if s.type == "fold")
+    assert len(exact) == delta and len(found) == len(exact)
+    # the central difference in the oracle's slope leaves ~1e-8 in θ at a fold (curvature ~1)
+    np.testing.assert_allclose(found, exact, rtol=0, atol=1e-7)
+
+
+def test_the_linear_model_of_the_plate():
+    d = table1(1.0, 0)
+    w = 800 * RPM
+    theta = 0.2
+    plate = PlateSystem([d], speed=ConstantSpeed(w))
+    lin = linearize(plate, [theta, 0.0])
+    A, B, J3 = d.rho + d.mG * d.l**2, d.mG * d.r * d.l, 2.0 * d.rho
+    f_theta = w * w * (A * math.cos(2 * theta) - (B + d.delta * J3) * math.cos(theta)) + d.k
+    np.testing.assert_allclose(lin.A, [[0.0, 1.0], [-f_theta / A, -d.c / A]], rtol=1e-14, atol=1e-14)
+    G = (A * math.cos(theta) - B) * math.sin(theta)
+    np.testing.assert_allclose(lin.B, [[0.0, 0.0], [-2 * w * G / A, 1.0 / A]], rtol=1e-14, atol=1e-14)
+    assert lin.inputs == ("omega", "moment")
