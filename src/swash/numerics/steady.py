@@ -17,6 +17,12 @@ arclength, so the located point is a steady state to the corrector's tolerance):
   (the bialternate product's determinant, smooth in u) changes sign with a pair of non-zero
   imaginary part there (a sign change with real λ_i = −λ_j is a neutral saddle, not reported).
 
+Kinks: a system whose f is only piecewise smooth in y (a valve against its stop) names them by its
+optional ``switches(t, y, idx)`` → (j, s), values whose sign changes where f has a kink. The branch
+turns a corner there: a step across a switch is exempt from the turning test, and the corner itself
+(the switch's zero on the curve) is located like a special point and inserted as a point of the
+branch. A test function that jumps at a corner instead of crossing zero is reported in ``unlocated``.
+
 Nothing here knows the swash plate.
 """
 
@@ -52,7 +58,12 @@ LOCATE_TOL = 1e-14
 """Special points: the bracket in arclength (scaled units) shrinks to this."""
 IMAG_TOL = 1e-9
 """A complex pair at a Hopf point has |Im λ| above this times the spectrum's scale."""
+JUMP_TEST = 1e-3
+"""A located special point whose test function is still above this fraction of its values at the
+bracket's ends is a jump of the test function (at a kink), not a zero."""
 TYPES = ("fold", "hopf")
+KEPT = 8
+"""Evaluations of f and its Jacobians the continuation keeps (the most recent points)."""
 
 
 @dataclass(frozen=True)
@@ -161,25 +172,30 @@ class _Curve:
         self.span = float(span)
         self.box = box
         self.d = len(self.scale)
-        self._key: tuple | None = None
-        self._val: tuple | None = None
+        self._seen: dict[tuple, tuple] = {}
+        self._spectra: dict[tuple, np.ndarray] = {}
+        self._last_unit = np.append(np.zeros(self.d), 1.0)
 
     def at(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(f, [∂f/∂u_scaled | ∂f/∂p_scaled] (d, d + 1), the unscaled ∂f/∂y) at z."""
+        """(f, [∂f/∂u_scaled | ∂f/∂p_scaled] (d, d + 1), the unscaled ∂f/∂y) at z (the last few kept:
+        a point is asked for again by its tangent, its tests and the next step's special-point search)."""
         key = tuple(z.tolist())
-        if key != self._key:
+        got = self._seen.get(key)
+        if got is None:
             y, p = z[:-1] * self.scale, z[-1] * self.span
             sys_p = self.system.with_inputs(**{self.name: p})
             f, J = evaluate(sys_p, y, self.row)
             fu = derivative_in_inputs(sys_p, y, self.row)[:, self.k]
-            self._key, self._val = key, (f, np.column_stack([J * self.scale, fu * self.span]), J)
-        assert self._val is not None
-        return self._val
+            got = (f, np.column_stack([J * self.scale, fu * self.span]), J)
+            if len(self._seen) >= KEPT:
+                del self._seen[next(iter(self._seen))]
+            self._seen[key] = got
+        return got
 
     def tangent(self, z: np.ndarray, prev: np.ndarray) -> np.ndarray:
         """The unit null vector of the scaled [∂f/∂y | ∂f/∂u], oriented along ``prev``."""
         _, G, _ = self.at(z)
-        t = np.linalg.solve(np.vstack([G, prev]), np.r_[np.zeros(self.d), 1.0])
+        t = np.linalg.solve(np.vstack([G, prev]), self._last_unit)
         t /= np.linalg.norm(t)
         return t if float(t @ prev) >= 0.0 else -t
 
@@ -192,7 +208,7 @@ class _Curve:
             if not np.all(np.isfinite(f)):
                 return None
             try:
-                dz = np.linalg.solve(np.vstack([G, normal]), -np.r_[f, normal @ z - offset])
+                dz = np.linalg.solve(np.vstack([G, normal]), -np.append(f, normal @ z - offset))
             except np.linalg.LinAlgError:
                 return None
             if not np.all(np.isfinite(dz)):
@@ -203,7 +219,22 @@ class _Curve:
         return None
 
     def eigenvalues(self, z: np.ndarray) -> np.ndarray:
-        return np.linalg.eigvals(self.at(z)[2]).astype(complex)
+        key = tuple(z.tolist())
+        got = self._spectra.get(key)
+        if got is None:
+            got = np.linalg.eigvals(self.at(z)[2]).astype(complex)
+            if len(self._spectra) >= KEPT:
+                del self._spectra[next(iter(self._spectra))]
+            self._spectra[key] = got
+        return got
+
+    def switches(self, z: np.ndarray) -> np.ndarray:
+        """The system's switch values at z (none without ``switches``)."""
+        sys_p = self.system.with_inputs(**{self.name: z[-1] * self.span})
+        own = getattr(sys_p, "switches", None)
+        if own is None:
+            return np.zeros(0)
+        return np.asarray(own(np.zeros(1), (z[:-1] * self.scale)[None, :], np.array([self.row])), dtype=float)[0]
 
     def inside(self, z: np.ndarray) -> bool:
         if self.box is None:
@@ -248,6 +279,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
     ds_max = DS_MAX_FRAC * math.sqrt(curve.d + 1) if ds_max is None else float(ds_max)
     ds, ds_min = 0.5 * ds_max, DS_MIN_FRAC * ds_max
     points, tangents, specials, unlocated = [z], [t], [], []
+    eigs = [curve.eigenvalues(z)]
     status, message = -1, f"stopped after {max_points} points"
     if callback:
         callback(p0, first.y)
@@ -256,8 +288,8 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
         if got is not None:
             z_new, its = got
             t_new = curve.tangent(z_new, t)
-            if (float(np.linalg.norm(z_new - (z + ds * t))) > JUMP * ds
-                    or float(t_new @ t) < math.cos(ANGLE_MAX)):
+            turned = float(t_new @ t) < math.cos(ANGLE_MAX) and not _switched(curve, z, z_new)
+            if float(np.linalg.norm(z_new - (z + ds * t))) > JUMP * ds or turned:
                 got = None
         ended = got is not None and not (lo_p <= z_new[-1] <= hi_p)
         if ended:  # the step passes an end of the input's range: the point on that end
@@ -279,9 +311,18 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
                 status, message = -1, f"stalled at {name} = {float(z[-1] * width)!r} (the step fell below its minimum)"
                 break
             continue
+        corner = _corner(curve, z, t, z_new, tol) if _switched(curve, z, z_new) else None
+        if corner is not None:  # the kink on the way: a point of its own, the tests on either side
+            t_corner = curve.tangent(corner, t)
+            _locate_all(curve, z, t, corner, t_corner, tol, specials, unlocated)
+            points.append(corner)
+            tangents.append(t_corner)
+            eigs.append(curve.eigenvalues(corner))
+            z, t = corner, t_new
         _locate_all(curve, z, t, z_new, t_new, tol, specials, unlocated)
         points.append(z_new)
         tangents.append(t_new)
+        eigs.append(curve.eigenvalues(z_new))
         if callback:
             callback(float(z_new[-1] * width), z_new[:-1] * curve.scale)
         if ended:
@@ -290,7 +331,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
         z, t = z_new, t_new
         ds = min(ds * GROW, ds_max) if its <= EASY else ds
     zs = np.array(points)
-    eig = np.array([curve.eigenvalues(q) for q in zs])
+    eig = np.array(eigs)
     return SteadyBranch(zs[:, -1] * width, zs[:, :-1] * curve.scale, eig, specials, status, message, unlocated)
 
 
@@ -313,6 +354,35 @@ def _unit(d: int, k: int) -> np.ndarray:
     e = np.zeros(d + 1)
     e[k] = 1.0
     return e
+
+
+def _switched(curve: _Curve, za: np.ndarray, zb: np.ndarray) -> bool:
+    """Whether some switch of the system changes sign between a and b (a kink of f between them)."""
+    sa, sb = curve.switches(za), curve.switches(zb)
+    return bool(np.any((sa > 0.0) != (sb > 0.0)))
+
+
+def _corner(curve: _Curve, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, tol: float) -> np.ndarray | None:
+    """The point of the curve between a and b where the first switch that changes sign is zero (Illinois
+    in the arclength from a, as :func:`_locate`); None when it cannot be refined."""
+    sa, sb = curve.switches(za), curve.switches(zb)
+    k = int(np.flatnonzero((sa > 0.0) != (sb > 0.0))[0])
+    found: dict[float, np.ndarray] = {}
+
+    def test(s):
+        got = curve.correct(za + s * ta, ta, float(ta @ za) + s, min(tol, 1e-13), NEWTON_MAXIT)
+        if got is None:
+            raise RootError("the corrector failed on the way")
+        found[s] = got[0]
+        return float(curve.switches(got[0])[k])
+
+    try:
+        *_, s = illinois(test, 0.0, float(ta @ (zb - za)), float(sa[k]), float(sb[k]),
+                         done=lambda a, b, _x: abs(b - a) <= LOCATE_TOL, maxit=LOCATE_MAXIT, inside=1e-3)
+    except RootError:
+        return None
+    z = found[s]
+    return z if 0.0 < float(ta @ (z - za)) < float(ta @ (zb - za)) else None
 
 
 def _locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
@@ -349,6 +419,8 @@ def _locate(curve: _Curve, kind: str, za, ta, zb, ga: float, gb: float, tol: flo
         return str(exc)
     z = found[s]
     eig = curve.eigenvalues(z)
+    if abs(_tests(curve, z, curve.tangent(z, ta))[kind]) > JUMP_TEST * max(abs(ga), abs(gb)):
+        return "the test function jumps there (a kink of the system), it does not cross zero"
     if kind == "hopf":
         spread = float(np.max(np.abs(eig))) or 1.0
         near = np.argsort(np.abs(eig.real))[:2]

@@ -1,0 +1,169 @@
+"""The control characteristic: the loop's steady states along one input, by continuation
+(docs/model.md#the-control-characteristic).
+
+At each speed the steady states of :class:`~swash.model.loop.LoopSystem` are followed through the
+swept input (the valve command, the speed, the suction pressure or the evaporator's inflow) by
+pseudo-arclength continuation (:func:`swash.numerics.steady.trace_steady`), seeded at whichever end
+of the range has a steady state (:func:`.steady.steady_states` at each end; each steady state found
+there that no branch has reached is a seed of its own). On the way the folds (the branch turns back:
+two strokes for one command, the loop's hysteresis) and Hopf points (a complex pair crosses the
+imaginary axis: the loop starts to hunt) are located on the curve itself, and the corners where the
+valve shuts or opens fully, or the stroke crosses the no-flow angle, are points of the branch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...model.loop import LoopSystem
+from ...numerics.steady import SteadyBranch, trace_steady
+from .steady import state_box, state_scale, steady_states
+
+SWEEP_POINTS = 200
+"""The longest continuation step is the input's range over SWEEP_POINTS − 1 (scaled units)."""
+SWEEP_TOL = 1e-11
+"""The corrector's tolerance in the units of :func:`.steady.state_scale` and the input's range."""
+SAME_END = 1e-6
+"""A steady state at an end of the range lies on a traced branch when their θ differ by less [rad]."""
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One continuous branch of steady states at one speed, in curve order: the swept input's ``param``
+    values (k,), the states ``y`` (k, d), the eigenvalues (k, d), the outputs (k, 5) of the system."""
+
+    param: np.ndarray
+    y: np.ndarray
+    eigenvalues: np.ndarray
+    outputs: np.ndarray
+    status: int
+    message: str
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.all(self.eigenvalues.real < 0.0, axis=1)
+
+
+@dataclass(frozen=True)
+class LoopSpecial:
+    """A fold or Hopf point of the characteristic at speed ``omega`` and input value ``param``: the
+    state there, its displacement and eigenvalues; ``frequency`` the Hopf pair's |Im λ| [rad/s]."""
+
+    type: str
+    omega: float
+    param: float
+    y: np.ndarray
+    displacement: float
+    eigenvalues: np.ndarray
+
+    @property
+    def frequency(self) -> float | None:
+        if self.type != "hopf":
+            return None
+        near = np.argsort(np.abs(self.eigenvalues.real))[:2]
+        return float(np.max(np.abs(self.eigenvalues[near].imag)))
+
+
+@dataclass(frozen=True)
+class SpeedSweep:
+    """The characteristic at one speed: its branches, special points and what could not be done."""
+
+    omega: float
+    branches: list[Branch]
+    specials: list[LoopSpecial]
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class LoopSweep:
+    """The characteristic along ``param`` over ``span`` at each of the speeds."""
+
+    param: str
+    span: tuple[float, float]
+    speeds: list[SpeedSweep]
+
+    @property
+    def folds(self) -> list[LoopSpecial]:
+        return [s for sp in self.speeds for s in sp.specials if s.type == "fold"]
+
+    @property
+    def hopf(self) -> list[LoopSpecial]:
+        return [s for sp in self.speeds for s in sp.specials if s.type == "hopf"]
+
+    @property
+    def found(self) -> bool:
+        return any(sp.branches for sp in self.speeds)
+
+    @property
+    def stable(self) -> bool:
+        """Every steady state on every branch stable."""
+        return self.found and all(bool(np.all(b.stable)) for sp in self.speeds for b in sp.branches)
+
+
+def _branch(system: LoopSystem, name: str, got: SteadyBranch) -> Branch:
+    outputs = np.array([system.with_inputs(**{name: p}).output(0.0, y[None, :], None)[0]
+                        for p, y in zip(got.param, got.y)])
+    return Branch(got.param, got.y, got.eigenvalues, outputs, got.status, got.message)
+
+
+def _covered(branches: list[Branch], p: float, theta: float) -> bool:
+    """Whether a traced branch passes through (p, θ): one of its points at that input value."""
+    for b in branches:
+        at = np.flatnonzero(np.abs(b.param - p) <= 1e-12 * max(1.0, abs(p)))
+        if np.any(np.abs(b.y[at, 0] - theta) < SAME_END):
+            return True
+    return False
+
+
+def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window: tuple[float, float]) -> SpeedSweep:
+    """The branches of steady states along input ``name`` over ``span`` at the system's speed (module doc)."""
+    lo, hi = span
+    seeds = {end: steady_states(system.with_inputs(**{name: end}), window) for end in (lo, hi)}
+    notes = [f"no steady state at {name} = {end:.9g} ({message})" for end, (found, message) in seeds.items()
+             if not found]
+    box, scale = state_box(system), state_scale(system)
+    branches: list[Branch] = []
+    specials: list[LoopSpecial] = []
+    for start, stop in ((lo, hi), (hi, lo)):
+        for seed in seeds[start][0]:
+            if _covered(branches, start, seed.theta):
+                continue
+            with np.errstate(all="ignore"):
+                got = trace_steady(system, name, seed.y, (start, stop), scale=scale, box=box, tol=SWEEP_TOL,
+                                   ds_max=1.0 / (SWEEP_POINTS - 1))
+            if not len(got.param):
+                notes.append(got.message)
+                continue
+            if got.status != 0:
+                notes.append(f"the branch from {name} = {start:.9g} ends early: {got.message}")
+            notes.extend(got.unlocated)
+            branches.append(_branch(system, name, got))
+            specials.extend(_special(system, name, s) for s in got.special_points)
+    specials.sort(key=lambda s: s.param)
+    return SpeedSweep(system.omega, branches, _unique(specials), notes)
+
+
+def _special(system: LoopSystem, name: str, s) -> LoopSpecial:
+    at = system.with_inputs(**{name: s.param})
+    out = at.output(0.0, s.y[None, :], None)[0]
+    return LoopSpecial(s.type, at.omega, float(s.param), s.y, float(out[3]), s.eigenvalues)
+
+
+def _unique(specials: list[LoopSpecial]) -> list[LoopSpecial]:
+    """One of each special point two branches both located (traced from either end)."""
+    out: list[LoopSpecial] = []
+    for s in specials:
+        if not any(o.type == s.type and abs(o.param - s.param) <= 1e-9 * max(1.0, abs(s.param))
+                   and abs(o.y[0] - s.y[0]) < SAME_END for o in out):
+            out.append(s)
+    return out
+
+
+def characteristic(system: LoopSystem, name: str, span: tuple[float, float], speeds: list[float],
+                   window: tuple[float, float]) -> LoopSweep:
+    """The characteristic along ``name`` at each of ``speeds`` (an ``omega`` sweep has one curve)."""
+    if name == "omega":
+        return LoopSweep(name, span, [trace_speed(system.with_inputs(omega=span[0]), name, span, window)])
+    return LoopSweep(name, span, [trace_speed(system.with_inputs(omega=w), name, span, window) for w in speeds])
