@@ -23,6 +23,7 @@ _API = {
     "cycle": "swash.api",
     "control": "swash.api",
     "periodic": "swash.api",
+    "loop": "swash.api",
     "report": "swash.api",
 }
 

@@ -25,10 +25,11 @@ from ..model import Design
 from ..model.parameters import DEFAULT_OMEGA_MAX, PARAMETERS, SWEEPABLE, default_range, theta_limit
 from .control import control  # the modules and their functions share names: bind the functions
 from .cycle import cycle
+from .loop import loop
 from .periodic import periodic
 from .report import report
 
-__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "periodic", "report",
+__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "loop", "periodic", "report",
            "simulate", "stability_map", "tolerance"]
 
 NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows the branch the bias spring sets; got k = {k:g}"

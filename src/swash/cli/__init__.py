@@ -35,7 +35,7 @@ _without_pydantic_plugins()
 import typer  # noqa: E402
 
 COMMANDS = ("dal", "convert", "simulate", "bifurcate", "check", "map", "tolerance", "cycle", "control", "periodic",
-            "report", "schema")
+            "loop", "report", "schema")
 """The commands in the order `swash --help` lists them (each a module of this package)."""
 HELP = ("Dynamics of the variable-stroke swash plate mechanism: DAL, equivalent designs, simulations, "
         "bifurcation diagrams, envelope checks and the gas cycle of the compressor.")

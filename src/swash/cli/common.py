@@ -138,18 +138,20 @@ def targets(out_dir: Path | None, json_out: bool, specs, names: list[str]) -> li
 
 
 def save(files: list[dict[str, Path]] | None, results: list, contents, plot: bool = True) -> None:
-    """Write each result's files, ``contents(result)`` giving its (tables, figure makers): all whole,
-    or none at all. Nothing is drawn when ``files`` is None or ``plot`` is False."""
+    """Write each result's files, ``contents(result)`` giving its (tables, figure makers) and, optionally,
+    a third dict of writers of other formats: all whole, or none at all. Nothing is drawn when ``files``
+    is None or ``plot`` is False."""
     if files is None:
         return
     from ..io.writers import csv_writer, png_writer, write_outputs
 
     outputs = {}
     for result, target in zip(results, files):
-        tables, figures = contents(result)
+        tables, figures, *others = contents(result)  # others: {name: writer} of further formats
         figures = {name: make() for name, make in figures.items()} if plot else {}
         outputs |= {target[name]: csv_writer(table) for name, table in tables.items()}
         outputs |= {target[name]: png_writer(fig) for name, fig in figures.items()}
+        outputs |= {target[name]: write for extra in others for name, write in extra.items()}
     write_outputs(outputs)
 
 

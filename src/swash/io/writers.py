@@ -47,6 +47,31 @@ def text_writer(text: str) -> Callable[[Path], None]:
     return lambda tmp: tmp.write_text(text, encoding="utf-8")
 
 
+def mat_writer(arrays: dict) -> Callable[[Path], None]:
+    """Named arrays as a MATLAB .mat file (scipy.io.savemat; lists of names as cell arrays)."""
+
+    def write(tmp: Path) -> None:
+        from scipy.io import savemat
+
+        with tmp.open("wb") as fh:
+            savemat(fh, arrays, oned_as="column")
+
+    return write
+
+
+def npz_writer(arrays: dict) -> Callable[[Path], None]:
+    """Named arrays as a numpy .npz file (names as string arrays, readable without pickle)."""
+
+    def write(tmp: Path) -> None:
+        import numpy as np
+
+        plain = {k: (np.asarray(v, dtype=str) if np.asarray(v).dtype == object else v) for k, v in arrays.items()}
+        with tmp.open("wb") as fh:
+            np.savez(fh, **plain)
+
+    return write
+
+
 def png_writer(fig) -> Callable[[Path], None]:
     """A matplotlib Figure rendered to PNG."""
     return lambda tmp: fig.savefig(tmp, format="png", dpi=130)

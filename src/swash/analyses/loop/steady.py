@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...model.loop import LoopSystem
+from ...model.parameters import PARAMETERS, RPM
 from ...numerics.linear import Mode, modes
 from ...numerics.roots import bracketed_roots
 from ...numerics.steady import steady_state
@@ -38,6 +39,17 @@ SAME = 1e-9
 """Two roots whose θ differ by less than this [rad] are one steady state."""
 
 
+REGISTRY = {"current": "current", "area": "valve_area", "omega": "omega", "suction": "suction", "inflow": "inflow"}
+"""The registry parameter of each input of the loop."""
+
+
+def shown(name: str, value: float) -> str:
+    """An input's value as people read it: rpm, A, mm², bar, g/s."""
+    if name == "omega":
+        return f"{value / RPM:.6g} rpm"
+    return PARAMETERS[REGISTRY[name]].display(value)
+
+
 def state_scale(system: LoopSystem) -> np.ndarray:
     """The size of each state for Newton's and the continuation's tolerances: 1 rad, 1 rad/s, Pd, Pd."""
     pd = float(system.design.discharge)
@@ -50,6 +62,17 @@ def state_box(system: LoopSystem) -> tuple[np.ndarray, np.ndarray]:
     lo = [THETA_LOW, -math.inf, 1e-3 * pd] + ([PS_LOW * pd] if system.suction_line else [])
     hi = [system.top(), math.inf, 2.0 * pd] + ([pd] if system.suction_line else [])
     return np.array(lo), np.array(hi)
+
+
+@dataclass(frozen=True)
+class Scan:
+    """The search's scan: θ (k,), the crankcase balance N(θ) [kg/s] and the slow point's Pc and Ps (NaN where
+    there is none)."""
+
+    theta: np.ndarray
+    residual: np.ndarray
+    crankcase: np.ndarray
+    suction: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -133,11 +156,16 @@ def slow_point(system: LoopSystem, theta) -> tuple[np.ndarray, np.ndarray]:
 
 def crankcase_residual(system: LoopSystem, theta) -> np.ndarray:
     """N(θ) = ṁ_bb + ṁ_v − ṁ_b [kg/s] on the slow points of θ (NaN where there is none)."""
+    return scan(system, theta).residual
+
+
+def scan(system: LoopSystem, theta) -> Scan:
+    """N(θ) and the slow points at each θ."""
     theta = np.asarray(theta, dtype=float)
     pc, ps = slow_point(system, theta)
     y = np.stack([theta, 0.0 * theta, pc] + ([ps] if system.suction_line else []), axis=1)
     with np.errstate(all="ignore"):
-        return system.flows(y)["residual"]
+        return Scan(theta, system.flows(y)["residual"], pc, ps)
 
 
 def _slow_state(system: LoopSystem, theta: float) -> np.ndarray:
@@ -153,10 +181,15 @@ def scan_grid(system: LoopSystem, window: tuple[float, float]) -> np.ndarray:
     return np.unique(np.r_[np.linspace(THETA_LOW, top, SCAN), extra])
 
 
-def steady_states(system: LoopSystem, window: tuple[float, float]) -> tuple[list[LoopState], str]:
-    """Every steady state the scan finds, by θ, and a message (why there is none, when there is none)."""
+def steady_states(system: LoopSystem, window: tuple[float, float],
+                  keep: list | None = None) -> tuple[list[LoopState], str]:
+    """Every steady state the scan finds, by θ, and a message (why there is none, when there is none);
+    ``keep``, a list, receives the :class:`Scan`."""
     grid = scan_grid(system, window)
-    N = crankcase_residual(system, grid)
+    found_scan = scan(system, grid)
+    if keep is not None:
+        keep.append(found_scan)
+    N = found_scan.residual
     with np.errstate(invalid="ignore"):
         change = np.flatnonzero(np.sign(N[:-1]) * np.sign(N[1:]) < 0.0)
     found: list[LoopState] = []

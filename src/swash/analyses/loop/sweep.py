@@ -13,13 +13,14 @@ valve shuts or opens fully, or the stroke crosses the no-flow angle, are points 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ...model.loop import LoopSystem
 from ...numerics.steady import SteadyBranch, trace_steady
-from .steady import state_box, state_scale, steady_states
+from .steady import shown, state_box, state_scale, steady_states
 
 SWEEP_POINTS = 200
 """The longest continuation step is the input's range over SWEEP_POINTS − 1 (scaled units)."""
@@ -121,7 +122,7 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
     """The branches of steady states along input ``name`` over ``span`` at the system's speed (module doc)."""
     lo, hi = span
     seeds = {end: steady_states(system.with_inputs(**{name: end}), window) for end in (lo, hi)}
-    notes = [f"no steady state at {name} = {end:.9g} ({message})" for end, (found, message) in seeds.items()
+    notes = [f"no steady state at {shown(name, end)} ({message})" for end, (found, message) in seeds.items()
              if not found]
     box, scale = state_box(system), state_scale(system)
     branches: list[Branch] = []
@@ -134,15 +135,28 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
                 got = trace_steady(system, name, seed.y, (start, stop), scale=scale, box=box, tol=SWEEP_TOL,
                                    ds_max=1.0 / (SWEEP_POINTS - 1))
             if not len(got.param):
-                notes.append(got.message)
+                notes.append(f"no branch from {shown(name, start)}: {got.message}")
                 continue
             if got.status != 0:
-                notes.append(f"the branch from {name} = {start:.9g} ends early: {got.message}")
+                notes.append(_early(system, name, start, got))
             notes.extend(got.unlocated)
             branches.append(_branch(system, name, got))
             specials.extend(_special(system, name, s) for s in got.special_points)
     specials.sort(key=lambda s: s.param)
-    return SpeedSweep(system.omega, branches, _unique(specials), notes)
+    at = shown("omega", system.omega)
+    return SpeedSweep(system.omega, branches, _unique(specials), [f"at {at}: {n}" for n in notes])
+
+
+def _early(system: LoopSystem, name: str, start: float, got: SteadyBranch) -> str:
+    """Why a branch ends before the far end of the range, in people's units."""
+    theta, p = math.degrees(float(got.y[-1, 0])), shown(name, float(got.param[-1]))
+    where = f"from {shown(name, start)} ends at {p}, θ = {theta:.4g}°"
+    if got.status == 1:
+        top = math.degrees(system.top())
+        why = (f"where the crankcase volume vanishes (the model's top, {top:.4g}°)" if theta > 0.5 * top
+               else "at the edge of the model's states")
+        return f"the branch {where}: it leaves the model's range {why}"
+    return f"the branch {where}: the continuation stalled there"
 
 
 def _special(system: LoopSystem, name: str, s) -> LoopSpecial:
