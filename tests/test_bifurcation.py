@@ -220,3 +220,87 @@ def test_parameters_follow_closed_form(param):
 def test_bad_sweeps_are_rejected(kwargs, needle):
     with pytest.raises(InputError, match=needle):
         bifurcate(table1(), **kwargs)
+
+
+# -- close fold pairs: the tracer must not step over them --------------------------------------------
+
+def _nine_piston(k: float, lam: float):
+    """A 9-piston compressor whose control curve at 6,000 rpm has an S-bend near the cusp where two folds
+    are born: two folds 0.3°-0.6° apart and less than 1 Pa apart in Pc (found by a scan of k and λ)."""
+    d = load_spec(CONFIGS / "compressor.toml").to_design()
+    return d.with_values(n=9, mP=0.0, bore=0.023, kappa=1.0, k=k, theta_bar=math.radians(35), l=lam * d.r)
+
+
+def _notes_control_curve(d, omega):
+    """Pc(θ) = P*(θ) − cos²θ f_mech(θ)/(n a r) with P* = ⟨p (1 + sin ψ)⟩ by scipy quad on the ideal cycle
+    written out here (the model notes, gas section), split at its valve events."""
+    from scipy.integrate import quad
+
+    a = math.pi * d.bore**2 / 4
+    A, B = d.rho + d.mG * d.l**2, d.mG * d.r * d.l
+    V0, Ps, Pd = d.clearance, d.suction, d.discharge  # κ = 1
+
+    def balance(th):
+        s = a * d.r * math.tan(th)
+        V1 = V0 + 2 * s
+        V4 = V0 * Pd / Ps
+        x_s = math.acos(1 - (V4 - V0) / s) if V4 < V1 else math.pi
+        V2 = V1 * Ps / Pd if V4 < V1 else V0
+        x_d = 2 * math.pi - math.acos(1 - (V2 - V0) / s) if V4 < V1 else 2 * math.pi
+
+        def p(x):
+            V = V0 + s * (1 - math.cos(x))
+            return max(Ps, Pd * V0 / V) if x <= math.pi else min(Pd, (Ps if V4 < V1 else Pd * V0 / V1) * V1 / V)
+
+        total = sum(quad(lambda x: p(x) * (1 - math.cos(x)), lo, hi, epsabs=0, epsrel=1e-13, limit=200)[0]
+                    for lo, hi in ((0, x_s), (x_s, math.pi), (math.pi, x_d), (x_d, 2 * math.pi)) if hi > lo)
+        return total / (2 * math.pi)
+
+    def pc(th):
+        mech = omega**2 * (A * math.cos(th) - B) * math.sin(th) + d.k * (th - d.theta_bar)
+        return balance(th) - math.cos(th) ** 2 * mech / (d.n * a * d.r)
+
+    return pc
+
+
+@pytest.mark.parametrize("k, lam", [(60.0, 0.541), (63.5, 0.562)])
+@pytest.mark.parametrize("theta, pc_range", [("1deg:60deg", (2e5, 1.5e6)), ("3deg:60deg", (3e5, 1e6))])
+def test_a_close_fold_pair_is_found_in_every_window(k, lam, theta, pc_range):
+    """Both folds of the S-bend, whatever the window (a step used to pass both, leaving no sign change),
+    against a brentq on dPc/dθ of the control curve written out here."""
+    d, w = _nine_piston(k, lam), 6000 * RPM
+    diagram = bifurcate(d, "crankcase", pc_range, theta, w)
+    found = sorted(of_type(diagram, "fold"), key=lambda s: s.theta)
+    assert diagram.unlocated == ()
+    pc = _notes_control_curve(d, w)
+
+    def slope(t, h=1e-5):
+        return (pc(t + h) - pc(t - h)) / (2 * h)
+
+    grid = np.linspace(math.radians(46), math.radians(49), 61)
+    values = [slope(t) for t in grid]
+    exact = [brentq(slope, grid[i], grid[i + 1], xtol=1e-12) for i in range(60) if values[i] * values[i + 1] < 0]
+    assert len(exact) == 2 and len(found) == 2
+    for sp, th in zip(found, exact):
+        # the central difference of the oracle's slope leaves ~1e-8 rad at a fold (h² times a third derivative)
+        assert sp.theta == pytest.approx(th, abs=1e-7)
+        assert sp.param == pytest.approx(pc(th), rel=1e-11)
+
+
+def test_a_fold_that_cannot_be_refined_is_reported(monkeypatch):
+    """A fold seen between two traced points whose Newton fails is listed as unlocated, with why."""
+    from swash.numerics import special_points
+    from swash.numerics.roots import RootError
+
+    def failing(*args, **kwargs):
+        raise RootError("fold: no convergence (forced)")
+
+    monkeypatch.setattr(special_points, "locate_fold", failing)
+    spec = load_spec(CONFIGS / "paper" / "fig7.toml")
+    s = spec.sweep
+    diagram = bifurcate(spec.to_design(), s.param, s.range, s.theta, s.omega)
+    assert of_type(diagram, "fold") == [] and diagram.unlocated
+    assert {u.type for u in diagram.unlocated} == {"fold"}
+    assert all("forced" in u.reason or "closed form" in u.reason for u in diagram.unlocated)
+    doc = diagram.as_dict()
+    assert doc["unlocated"][0].keys() == {"type", "param", "theta", "reason"}

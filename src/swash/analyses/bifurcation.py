@@ -8,12 +8,14 @@ Inputs are resolved and checked by :func:`swash.api.bifurcate`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..model import Design, EquilibriumProblem
-from ..numerics.continuation import Window, trace_all
+from ..numerics.continuation import Window, locate_fold, trace_all
+from ..numerics.roots import RootError
 from .results import Source, Table
 
 
@@ -49,6 +51,8 @@ class BifurcationDiagram:
     source: Source = field(default_factory=Source)
     degenerate: tuple[float, ...] = ()
     """Parameter values at which every θ is an equilibrium (f ≡ 0), drawn as one line."""
+    unlocated: tuple[Unlocated, ...] = ()
+    """Special points seen but not located (or missed by the continuation): each says why."""
 
     def as_dict(self) -> dict:
         return self.source.as_dict() | {
@@ -62,6 +66,8 @@ class BifurcationDiagram:
             ],
             "special_points": [{"type": s.type, "param": s.param, "theta": s.theta} for s in self.special_points],
             "degenerate": list(self.degenerate),
+            "unlocated": [{"type": u.type, "param": u.param, "theta": u.theta, "reason": u.reason}
+                          for u in self.unlocated],
         }
 
     def tables(self) -> dict[str, Table]:
@@ -77,6 +83,78 @@ class BifurcationDiagram:
 
 GAP = 1e-6
 """A degenerate parameter value is cut out of the window by this fraction of its width each side."""
+CHECK_POINTS = 20001
+"""Angles of the closed-form cross-check of the folds: every extremum of p(θ) wider than about two
+grid steps (0.006° over a 60° window) is seen."""
+MATCH = 1e-6
+"""A traced fold within this (window-normalised) distance of a closed-form fold is the same fold."""
+
+
+@dataclass(frozen=True)
+class Unlocated:
+    """A special point seen but not located (``reason`` says why), at its estimated (param, theta)."""
+
+    type: str
+    param: float
+    theta: float
+    reason: str
+
+
+def closed_form_folds(problem: EquilibriumProblem, window: Window) -> list[tuple[float, float]] | None:
+    """The folds of every curve p(θ) in the window from the closed form (the extrema of each root of
+    f(θ, p) = 0 over a grid of CHECK_POINTS angles, refined by Newton on f = f_θ = 0); None where the
+    parameter has no closed form (it enters the gas moment nonlinearly)."""
+    theta = np.linspace(window.x_lo, window.x_hi, CHECK_POINTS)
+    roots = problem.parameter_roots_on(theta)
+    if roots is None:
+        return None
+    out = []
+    for p in roots:
+        slope = np.diff(p)
+        turn = np.flatnonzero(np.isfinite(slope[1:]) & np.isfinite(slope[:-1]) & (np.sign(slope[1:]) * np.sign(slope[:-1]) < 0))
+        for i in turn:
+            try:
+                x, q = locate_fold(problem, float(theta[i + 1]), float(p[i + 1]), x_scale=window.sx, p_scale=window.sp)
+            except RootError:
+                continue
+            if window.contains(x, q, 0.0):
+                out.append((x, q))
+    return out
+
+
+def _missing(folds, found, window: Window) -> list[tuple[float, float]]:
+    """The closed-form folds no traced fold matches."""
+    return [f for f in folds if all(_dist(f, (s.x, s.p), window) > MATCH for s in found if s.type == "fold")]
+
+
+def _dist(a, b, window: Window) -> float:
+    return math.hypot((a[0] - b[0]) / window.sx, (a[1] - b[1]) / window.sp)
+
+
+def _step_cap(folds, window: Window):
+    """(x, p) -> the longest step: half the distance to the nearest closed-form fold, but never below a
+    quarter of that fold's distance to its nearest neighbour (so a fold pair gets at least four steps)."""
+    pts = np.array([(x / window.sx, p / window.sp) for x, p in folds])
+    others = [min((_dist(f, g, window) for g in folds if g is not f), default=math.inf) for f in folds]
+    floor = np.minimum(0.25 * np.array(others), 1.0)
+
+    def cap(x, p):
+        d = np.hypot(pts[:, 0] - x / window.sx, pts[:, 1] - p / window.sp)
+        return float(np.min(np.maximum(0.5 * d, floor)))
+
+    return cap
+
+
+def _trace_checked(problem: EquilibriumProblem, window: Window):
+    """trace_all with the closed-form folds known (:func:`closed_form_folds`): the steps near each are
+    short enough that no step passes a pair of them (a pair inside one step leaves no sign change of
+    the tangent behind), and a closed-form fold that the trace still does not meet is reported as
+    unlocated, with the closed form's point."""
+    folds = closed_form_folds(problem, window)
+    result = trace_all(problem, window, ds_cap=_step_cap(folds, window) if folds else None)
+    missed = _missing(folds or [], result.special_points, window)
+    return result, [Unlocated("fold", q, x, "the continuation did not trace it (found in the closed form p(θ))")
+                    for x, q in missed]
 
 
 def _windows(p_range, degenerate) -> list[tuple[float, float]]:
@@ -104,13 +182,14 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
     """
     problem = EquilibriumProblem.for_design(d, 0.0 if omega is None else omega, param)
     degenerate = tuple(p for p in problem.degenerate_parameters() if p_range[0] <= p <= p_range[1])
-    branches, specials = [], []
+    branches, specials, unlocated = [], [], []
     for lo, hi in _windows(p_range, degenerate):
-        result = trace_all(problem, Window(theta_range[0], theta_range[1], lo, hi))
+        result, missed = _trace_checked(problem, Window(theta_range[0], theta_range[1], lo, hi))
         for b in result.branches:
             slope = np.asarray(problem.f_x(b.x, b.p), dtype=float)
             branches.append(Branch(param=np.asarray(b.p, float), theta=np.asarray(b.x, float), stable=slope > 0.0))
         specials += [SpecialPoint(s.type, float(s.p), float(s.x)) for s in result.special_points]
+        unlocated += [Unlocated(u.type, float(u.p), float(u.x), u.reason) for u in result.unlocated] + missed
     return BifurcationDiagram(
         param=param,
         design=d,
@@ -120,4 +199,5 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         branches=tuple(branches),
         special_points=tuple(sorted(specials, key=lambda s: (s.param, s.theta))),
         degenerate=degenerate,
+        unlocated=tuple(unlocated),
     )

@@ -70,6 +70,9 @@ def show(diagram) -> None:
     for p in diagram.degenerate:
         say(f"note: at {diagram.param} = {display_value(diagram.param, p)} every θ is an equilibrium "
             "(the design has no spring and no moment there); drawn as one line")
+    for u in diagram.unlocated:
+        warn(f"note: a {u.type.replace('_', ' ')} near {diagram.param} = {display_value(diagram.param, u.param)}, "
+             f"θ = {math.degrees(u.theta):.6g}° was not located: {u.reason}")
     if not diagram.branches:
         warn("note: no equilibrium found in the window; a very wide window can hide branches from the seed "
              "scan (41 lines each way): narrow --range or --theta")

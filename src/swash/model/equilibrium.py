@@ -141,3 +141,25 @@ class EquilibriumProblem:
         big = -0.5 * (c1 + math.copysign(math.sqrt(disc), c1))
         roots = [big / c2] + ([c0 / big] if big != 0.0 else [])
         return sorted(set(roots))
+
+    def parameter_roots_on(self, theta) -> np.ndarray | None:
+        """The real roots p of f(θ, p) = 0 at each θ of a grid, shape (2, len(θ)), the lower first (so
+        each row is continuous in θ), NaN where there are fewer: f is quadratic in p (c0 + c1 p + c2 p², the gas moment adding to c0, and for the linear
+        crankcase to c1), so every equilibrium curve is p(θ) in closed form. None where the parameter
+        enters the gas moment nonlinearly (no closed form)."""
+        theta = np.asarray(theta, dtype=float)
+        g = basis(theta, 0)[0]
+        c0, c1, c2 = (sum(self.a[j, i] * g[j] for j in range(5)) + 0.0 * theta for i in range(3))
+        if self.gas is not None:
+            if self.gas.kind == "nonlinear":
+                return None
+            D = self.gas.table(theta, 0.0, 0)
+            c0, c1 = c0 + np.asarray(D[0][0]), c1 + np.asarray(D[1][0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disc = c1 * c1 - 4.0 * c2 * c0
+            root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+            big = -0.5 * (c1 + np.copysign(root, c1))
+            quadratic = c2 != 0.0
+            first = np.where(quadratic, big / np.where(quadratic, c2, 1.0), -c0 / c1)
+            second = np.where(quadratic & (big != 0.0), c0 / np.where(big != 0.0, big, 1.0), np.nan)
+        return np.stack([np.fmin(first, second), np.where(np.isnan(second), np.nan, np.fmax(first, second))])

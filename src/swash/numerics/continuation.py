@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .plane_curves import Branch, ContinuationError, Diagram, ScalarProblem, SpecialPoint, Window
+from .plane_curves import Branch, ContinuationError, Diagram, ScalarProblem, SpecialPoint, Unlocated, Window
 from .special_points import SCAN_N, branch_tangents, locate_branch_point, locate_fold, scaled_tangents, scan_seeds
 from .tracing import MAX_STEPS, Context, correct, start_point, trace_from
 
@@ -27,7 +27,7 @@ SPECIAL_DUP_TOL = 1e-7    # special points closer than this are the same
 MAX_BRANCHES = 100
 
 __all__ = [
-    "Branch", "ContinuationError", "Diagram", "ScalarProblem", "SpecialPoint", "Window", "branch_tangents",
+    "Branch", "ContinuationError", "Diagram", "ScalarProblem", "SpecialPoint", "Unlocated", "Window", "branch_tangents",
     "locate_branch_point", "locate_fold", "scan_seeds", "trace_all", "trace_branch",
 ]
 
@@ -146,18 +146,19 @@ def trace_all(problem: ScalarProblem, window: Window, *,
               np_: int = SCAN_N, ds: float | None = None, ds_min: float | None = None,
               ds_max: float | None = None, tol: float = 1e-12, max_steps: int = MAX_STEPS,
               max_branches: int = MAX_BRANCHES,
-              callback: Callable[[int, float, float], None] | None = None) -> Diagram:
+              callback: Callable[[int, float, float], None] | None = None,
+              ds_cap: Callable[[float, float], float] | None = None) -> Diagram:
     """Trace every branch of f = 0 in the window, switching at branch points.
 
     Seeds default to `scan_seeds(problem, window, nx, np_)`; a seed lying on an
     already traced branch is skipped.  callback(branch_index, x, p) is called
-    for each accepted point.
+    for each accepted point; ``ds_cap(x, p)``, if given, bounds the step from (x, p) (normalised units).
     """
-    c = Context(problem, window, ds, ds_min, ds_max, tol, max_steps, callback)
+    c = Context(problem, window, ds, ds_min, ds_max, tol, max_steps, callback, ds_cap=ds_cap)
     atlas = _Atlas(c, scan_seeds(problem, window, nx, np_) if seeds is None else seeds, max_branches)
     for i in range(len(atlas.S)):
         if atlas.full:
             break
         if atlas.alive[i]:
             atlas.seed(i)
-    return Diagram(atlas.branches, atlas.specials)
+    return Diagram(atlas.branches, atlas.specials, [Unlocated(*u) for u in dict.fromkeys(c.unlocated)])

@@ -7,7 +7,7 @@ so x and p may have very different magnitudes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -84,7 +84,19 @@ class Branch:
     closed: bool = False
 
 
+@dataclass(frozen=True)
+class Unlocated:
+    """A special point seen between two traced points that could not be refined: its type, the
+    estimate (x, p) on the segment it was seen on, and why."""
+
+    type: str
+    x: float
+    p: float
+    reason: str
+
+
 @dataclass
 class Diagram:
     branches: list[Branch]
     special_points: list[SpecialPoint]   # deduplicated
+    unlocated: list[Unlocated] = field(default_factory=list)

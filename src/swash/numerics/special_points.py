@@ -124,7 +124,11 @@ def scan_seeds(problem: ScalarProblem, window: Window, nx: int = SCAN_N,
 
 
 def locate_between(c, x, p, xn, pn, fold, bp, tv0, tv1, det0, det1, gmax):
-    """Locate the fold or branch point detected between two traced points (c: the tracer's context)."""
+    """Locate the fold or branch point detected between two traced points (c: the tracer's context).
+
+    A detected point that Newton cannot refine, or refines to a point away from the segment, is
+    recorded in ``c.unlocated`` (type, x, p estimated on the segment, why) instead of vanishing.
+    """
     seg = c.dist(x, p, xn, pn)
     radius = 2.0 * seg + DUP_TOL
     out = []
@@ -135,24 +139,28 @@ def locate_between(c, x, p, xn, pn, fold, bp, tv0, tv1, det0, det1, gmax):
 
     if bp:
         lam = det0 / (det0 - det1) if det0 != det1 else 0.5
+        xe, pe = x + lam * (xn - x), p + lam * (pn - p)
         try:
-            xb, pb = locate_branch_point(c.problem, x + lam * (xn - x), p + lam * (pn - p),
-                                         x_scale=c.sx, p_scale=c.sp)
-            if near(xb, pb) and abs(float(c.f(xb, pb))) <= BP_F_TOL * c.hess_scale(xb, pb):
+            xb, pb = locate_branch_point(c.problem, xe, pe, x_scale=c.sx, p_scale=c.sp)
+            if not near(xb, pb):
+                c.unlocated.append(("branch_point", xe, pe, "Newton converged away from the segment it was seen on"))
+            elif abs(float(c.f(xb, pb))) <= BP_F_TOL * c.hess_scale(xb, pb):
                 out.append(("branch_point", xb, pb))
-        except RootError:
-            pass
+        except RootError as exc:
+            c.unlocated.append(("branch_point", xe, pe, str(exc)))
     if fold and not out:
         lam = tv0 / (tv0 - tv1) if tv0 != tv1 else 0.5
+        xe, pe = x + lam * (xn - x), p + lam * (pn - p)
         try:
-            xf, pf = locate_fold(c.problem, x + lam * (xn - x), p + lam * (pn - p),
-                                 x_scale=c.sx, p_scale=c.sp)
-            if (near(xf, pf) and abs(float(c.fp(xf, pf))) * c.sp > FOLD_GRAD_TOL * gmax
+            xf, pf = locate_fold(c.problem, xe, pe, x_scale=c.sx, p_scale=c.sp)
+            if not near(xf, pf):
+                c.unlocated.append(("fold", xe, pe, "Newton converged away from the segment it was seen on"))
+            elif (abs(float(c.fp(xf, pf))) * c.sp > FOLD_GRAD_TOL * gmax
                     and abs(float(c.problem.f_xx(xf, pf))) * c.sx * c.sx
                     > FOLD_GRAD_TOL * c.hess_scale(xf, pf)):
                 out.append(("fold", xf, pf))
-        except RootError:
-            pass
+        except RootError as exc:
+            c.unlocated.append(("fold", xe, pe, str(exc)))
     # order along the segment
     du, dv = (xn - x) / c.sx, (pn - p) / c.sp
     out.sort(key=lambda s: du * (s[1] - x) / c.sx + dv * (s[2] - p) / c.sp)

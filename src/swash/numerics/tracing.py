@@ -48,7 +48,7 @@ class Context:
     """Problem, window and step parameters shared by the tracing helpers."""
 
     def __init__(self, problem, window, ds, ds_min, ds_max, tol, max_steps,
-                 callback, index=0):
+                 callback, index=0, ds_cap=None):
         self.problem = problem
         self.f, self.fx, self.fp = problem.f, problem.f_x, problem.f_p
         self.window = window
@@ -61,6 +61,11 @@ class Context:
         self.max_steps = int(max_steps)
         self.callback = callback
         self.index = index
+        self.ds_cap = ds_cap
+        """None, or (x, p) -> the longest step from there (normalised units): shorter steps near points
+        the caller knows of (folds of a closed form, which a step must not pass two at a time)."""
+        self.unlocated: list[tuple[str, float, float, str]] = []
+        """Special points seen but not refined: (type, x, p estimated, why)."""
         tx, tp = EDGE_TOL * self.sx, EDGE_TOL * self.sp
         self.box = (window.x_lo - tx, window.x_hi + tx, window.p_lo - tp, window.p_hi + tp)
 
@@ -205,6 +210,8 @@ class _March:
     def _attempt(self):
         """Predict and correct one step, shrinking it until accepted; None when it stalls."""
         c, x, p, tu, tv = self.c, self.x, self.p, self.tu, self.tv
+        if c.ds_cap is not None:
+            self.ds = max(min(self.ds, c.ds_cap(x, p)), c.ds_min)
         while True:
             ds = self.ds
             r = correct(c, x + ds * tu * c.sx, p + ds * tv * c.sp, tu, tv)
@@ -344,8 +351,8 @@ def trace_from(c, x0, p0, tu, tv, singular, two_way):
                         half = fwd if tu * (xs_ - x0) / c.sx + tv * (ps_ - p0) / c.sp > 0 else bwd
                         half.xs.insert(1, xs_)
                         half.ps.insert(1, ps_)
-            except ContinuationError:
-                pass
+            except ContinuationError as exc:
+                c.unlocated.append((typ, x0, p0, str(exc)))
         xs = bwd.xs[::-1] + fwd.xs[1:]
         ps = bwd.ps[::-1] + fwd.ps[1:]
         ends, closed = (bwd.end, fwd.end), False
