@@ -135,6 +135,9 @@ class LoopSystem:
         (into the crankcase), ``bleed`` (to suction), ``draw`` and ``inflow`` (with a suction line, else None),
         ``residual`` = blow-by + valve − bleed (dm_c/dt) and ``suction_residual`` = inflow + bleed − draw."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
+        if len(y) == 1 and np.all(np.isfinite(y)):
+            row = self._row.flows(y[0], tuple(self.values[name] for name in self.inputs))
+            return {key: None if v is None else np.array([v]) for key, v in row.items()}
         theta, pc = y[:, 0], y[:, 2]
         ps = self.suction_of(y)
         gas, lp = self.cycle_at(ps), self.loop

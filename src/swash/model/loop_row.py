@@ -135,6 +135,23 @@ class LoopRow:
             "ddelta": ddelta, "V4": V0 + swept,
         }
 
+    def flows(self, y, values: tuple[float, float, float]) -> dict[str, float | None]:
+        """The flows of :meth:`swash.model.loop.LoopSystem.flows` at one state, in floats."""
+        theta, pc = float(y[0]), float(y[2])
+        u, w, third = values
+        ps = float(y[3]) if self.suction_line else third
+        cy = self.cycle(theta, ps)
+        blow = self.beta * (cy["square"] - pc * pc)
+        valve = self.valve(u, ps)[0] * self.orifice(self.Pd, pc, 1.0)[0]
+        bleed = self.orifice(pc, ps, self.area_b)[0]
+        out = {"blow_by": blow, "valve": valve, "bleed": bleed, "residual": blow + valve - bleed,
+               "draw": None, "inflow": None, "suction_residual": None}
+        if self.suction_line:
+            drawn = self.n * cy["efficiency"] * 2.0 * cy["delta"] if cy["flows"] else 0.0
+            draw = w / (TWO_PI * self.RTs) * drawn * ps
+            out |= {"draw": draw, "inflow": third, "suction_residual": third + bleed - draw}
+        return out
+
     def evaluate(self, y, values: tuple[float, float, float], partials: bool = True):
         """(f, ∂f/∂y, ∂f/∂u) of the state y (d floats) at the inputs ``values`` (command, ω, and Ps or ṁ_e),
         ∂f as (d, d) and (d, 3) arrays (None without partials)."""
