@@ -77,7 +77,7 @@ def _fsolve_state(d, w, guess):
                 float(suction_rate(theta, pc, ps, w, d.inflow, g, lp)[0]) / 1e5]
 
     x, _, ok, msg = fsolve(residual, np.asarray(guess) / [1.0, 1e5, 1e5], xtol=1e-13, full_output=True)
-    assert ok in (1, 3), msg
+    assert np.max(np.abs(residual(x))) <= 1e-10, msg  # (fsolve may call a root it started at "no progress")
     return x * [1.0, 1e5, 1e5]
 
 

@@ -99,6 +99,21 @@ EXPECTED = {
     "swash periodic configs/compressor.toml --sweep omega --out out/periodic-sweep": [
         r"STABLE .* stable at all \d{3} points; max \|μ\| = 0\.87", r"0\.8182 at 600 rpm",
         "file out/periodic-sweep/periodic.csv: omega,crankcase,theta_mean"],
+    "swash loop configs/compressor_loop.toml --omega 3000rpm --out out/loop": [
+        r"STABLE .* stable steady state at 13\.2448°", r"crankcase Pc .* 6\.80137 ", r"-0\.47129 .* τ = 2\.122 s",
+        r"-95\.41\+395\.57i", "file out/loop/loop.csv: theta,crankcase,suction,displacement,mean_torque,stable"],
+    "swash loop configs/compressor_loop.toml --sweep current:0A:1.2A --speeds 1500rpm,3000rpm,6000rpm "
+    "--out out/loop-sweep": [r"fold .* 6000 .* 0\.950434 A .* 29\.5507 .* 171\.057",
+                             "file out/loop-sweep/loop.csv: branch,omega,current,theta,crankcase"],
+    "swash loop configs/compressor_loop_orifice.toml --omega 3000rpm --step area:0.2mm^2:0.3mm^2 --t-end 60s "
+    "--out out/loop-step": [r"rise time 10-90 % .* 5\.557 ", r"settling time 2 % .* 9\.917 ", r"overshoot\s+│\s+0 │",
+                            r"steady at U1 θ / Pc .* 8\.61233 / 7\.50673",
+                            "file out/loop-step/loop.csv: t,theta,theta_dot,crankcase,suction,displacement"],
+    "swash loop configs/compressor_loop_suction.toml --omega 3000rpm --linearize --out out/loop-linear": [
+        r"swash angle θ .* 17\.1452", r"suction Ps .* 3\.1104", r"DC gain of the displacement 45\.00\d cm³/rev per A",
+        "file out/loop-linear/loop.csv: theta,crankcase"],
+    'swash loop configs/compressor_loop_hunting.toml --sweep omega:1000rpm:6000rpm --out out/loop-hunting || echo "the '
+    'loop hunts"': [r"hopf .* 2210\.65 rpm .* 14\.8282 .* 11\.39 Hz", "the loop hunts"],
     "swash bifurcate configs/compressor.toml --param crankcase --range 3bar:15bar --omega 8000rpm --theta 0deg:60deg "
     "--out out/pc": [r"fold .* 5\.73505 bar .* 23\.78", "file out/pc/branches.csv: branch,crankcase,theta,stable"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [

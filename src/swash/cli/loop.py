@@ -159,13 +159,17 @@ def _show_sweep(r) -> None:
     sw = r.sweep
     table = Table(title=cell(f"characteristic along {sw.param}, {_shown(r, sw.param, sw.span[0])} to "
                              f"{_shown(r, sw.param, sw.span[1])}"))
-    for col in ("speed [rpm]", "branches", "points", "displacement [cm³/rev]", "folds", "Hopf", "stable"):
+    for col in ("speed [rpm]", "branches", "points", "stable displacement [cm³/rev]", "folds", "Hopf",
+                "stable in the window"):
         table.add_column(col.replace("[", "\\["))
+    lo, hi = r.window
     for sp in sw.speeds:
-        vols = [v for b in sp.branches for v in b.outputs[:, 3]]
+        vols = [v for b in sp.branches for v in b.outputs[b.stable, 3]]
         span = "-" if not vols else f"{min(vols) * CC:.4g} to {max(vols) * CC:.4g}"
-        stable = all(bool(b.stable.all()) for b in sp.branches) if sp.branches else False
-        table.add_row(f"{sp.omega / RPM:.6g}", str(len(sp.branches)), str(sum(len(b.param) for b in sp.branches)),
+        inside = [b.stable[(b.y[:, 0] >= lo) & (b.y[:, 0] <= hi)] for b in sp.branches]
+        stable = any(v.size for v in inside) and all(bool(v.all()) for v in inside)
+        speed = f"{sp.omega / RPM:.6g}" if sw.param != "omega" else "swept"
+        table.add_row(speed, str(len(sp.branches)), str(sum(len(b.param) for b in sp.branches)),
                       span, str(sum(s.type == "fold" for s in sp.specials)),
                       str(sum(s.type == "hopf" for s in sp.specials)), "yes" if stable else "no")
     out.print(table)

@@ -23,7 +23,6 @@ changes there. Every row of a batch is the same design at the same inputs.
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, replace
 
@@ -116,7 +115,8 @@ class LoopSystem:
         unknown = set(values) - set(self.inputs)
         if unknown:
             raise ValueError(f"unknown inputs {sorted(unknown)}; the loop has {', '.join(self.inputs)}")
-        out = copy.copy(self)
+        out = LoopSystem.__new__(LoopSystem)  # the same design: its constants (and its float row) shared
+        out.__dict__.update(self.__dict__)
         out.values = dict(self.values, **{k: float(v) for k, v in values.items()})
         out._cache = None
         return out

@@ -174,6 +174,7 @@ class _Curve:
         self.d = len(self.scale)
         self._seen: dict[tuple, tuple] = {}
         self._spectra: dict[tuple, np.ndarray] = {}
+        self._switches: dict[tuple, np.ndarray] = {}
         self._last_unit = np.append(np.zeros(self.d), 1.0)
 
     def at(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -201,10 +202,12 @@ class _Curve:
 
     def correct(self, z_pred: np.ndarray, normal: np.ndarray, offset: float, tol: float,
                 maxit: int = CORRECTOR_MAXIT) -> tuple[np.ndarray, int] | None:
-        """Newton on [f(z); normal·z − offset] = 0 from z_pred: (z, iterations), or None."""
+        """Newton on [f(z); normal·z − offset] = 0 from z_pred: (z, iterations), or None. The converged point
+        keeps the Jacobians of its last iterate (a step below ``tol`` away) for its tangent and spectrum."""
         z = z_pred.copy()
         for it in range(1, maxit + 1):
-            f, G, _ = self.at(z)
+            got = self.at(z)
+            f, G, _ = got
             if not np.all(np.isfinite(f)):
                 return None
             try:
@@ -215,6 +218,7 @@ class _Curve:
                 return None
             z = z + dz
             if float(np.max(np.abs(dz))) <= tol:
+                self._seen.setdefault(tuple(z.tolist()), got)
                 return z, it
         return None
 
@@ -230,11 +234,18 @@ class _Curve:
 
     def switches(self, z: np.ndarray) -> np.ndarray:
         """The system's switch values at z (none without ``switches``)."""
-        sys_p = self.system.with_inputs(**{self.name: z[-1] * self.span})
-        own = getattr(sys_p, "switches", None)
-        if own is None:
+        if not hasattr(self.system, "switches"):
             return np.zeros(0)
-        return np.asarray(own(np.zeros(1), (z[:-1] * self.scale)[None, :], np.array([self.row])), dtype=float)[0]
+        key = tuple(z.tolist())
+        got = self._switches.get(key)
+        if got is None:
+            sys_p = self.system.with_inputs(**{self.name: z[-1] * self.span})
+            y = (z[:-1] * self.scale)[None, :]
+            got = np.asarray(sys_p.switches(np.zeros(1), y, np.array([self.row])), dtype=float)[0]
+            if len(self._switches) >= KEPT:
+                del self._switches[next(iter(self._switches))]
+            self._switches[key] = got
+        return got
 
     def inside(self, z: np.ndarray) -> bool:
         if self.box is None:

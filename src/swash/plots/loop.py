@@ -113,8 +113,9 @@ def sweep_figure(r: LoopResult):
         for k, b in enumerate(sp.branches):
             x = b.param * factor
             for xs, ys, stable in _segments(x, b.outputs[:, 3] * CC, b.stable):
+                label = "steady states" if sw.param == "omega" else f"{sp.omega / RPM:.5g} rpm"
                 ax.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.2,
-                        label=f"{sp.omega / RPM:.5g} rpm" if k == 0 and stable else None)
+                        label=label if k == 0 and stable else None)
             for xs, ys, stable in _segments(x, b.y[:, 2] / BAR, b.stable):
                 ax_p.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.6 if stable else 1.0)
             if b.y.shape[1] > 3:

@@ -25,8 +25,10 @@ from ...numerics.linear import Mode, modes
 from ...numerics.roots import bracketed_roots
 from ...numerics.steady import steady_state
 
-SCAN = 400
-"""Points of the scan of N(θ) over the loop's range (the window's ends and the no-flow angle added)."""
+SCAN = 100
+"""Points of the scan of N(θ) over the loop's whole range ..."""
+SCAN_WINDOW = 150
+"""... and over the θ window, where the steady states that matter lie (its ends and the no-flow angle added)."""
 THETA_LOW = 1e-4
 """The smallest θ scanned [rad]: the ideal cycle holds for θ > 0."""
 PS_LOW = 0.02
@@ -174,11 +176,13 @@ def _slow_state(system: LoopSystem, theta: float) -> np.ndarray:
 
 
 def scan_grid(system: LoopSystem, window: tuple[float, float]) -> np.ndarray:
-    """θ over the loop's range (THETA_LOW to the top), the window's ends and the no-flow angle added."""
+    """θ over the loop's range (THETA_LOW to the top) and, closer, over the window, the no-flow angle added."""
     top = system.top()
     nf = system.no_flow_angle(system.values.get("suction", system.design.suction))
-    extra = [v for v in (*window, nf) if THETA_LOW < v < top]
-    return np.unique(np.r_[np.linspace(THETA_LOW, top, SCAN), extra])
+    lo, hi = max(window[0], THETA_LOW), min(window[1], top)
+    inside = np.linspace(lo, hi, SCAN_WINDOW) if lo < hi else np.zeros(0)
+    extra = [v for v in (nf,) if THETA_LOW < v < top]
+    return np.unique(np.r_[np.linspace(THETA_LOW, top, SCAN), inside, extra])
 
 
 def steady_states(system: LoopSystem, window: tuple[float, float],

@@ -24,8 +24,9 @@ from .steady import shown, state_box, state_scale, steady_states
 
 SWEEP_POINTS = 200
 """The longest continuation step is the input's range over SWEEP_POINTS − 1 (scaled units)."""
-SWEEP_TOL = 1e-11
-"""The corrector's tolerance in the units of :func:`.steady.state_scale` and the input's range."""
+SWEEP_TOL = 1e-9
+"""The corrector's last step in the units of :func:`.steady.state_scale` and the input's range: Newton converges
+quadratically, so a point is far closer than that (special points are located at 1e-13)."""
 SAME_END = 1e-6
 """A steady state at an end of the range lies on a traced branch when their θ differ by less [rad]."""
 
@@ -104,8 +105,11 @@ class LoopSweep:
 
 
 def _branch(system: LoopSystem, name: str, got: SteadyBranch) -> Branch:
-    outputs = np.array([system.with_inputs(**{name: p}).output(0.0, y[None, :], None)[0]
-                        for p, y in zip(got.param, got.y)])
+    if name == "suction":  # the outputs depend on a given Ps: point by point
+        outputs = np.array([system.with_inputs(suction=p).output(0.0, y[None, :], None)[0]
+                            for p, y in zip(got.param, got.y)])
+    else:  # on the states alone
+        outputs = system.output(0.0, got.y, None)
     return Branch(got.param, got.y, got.eigenvalues, outputs, got.status, got.message)
 
 
