@@ -151,7 +151,7 @@ def test_convert_without_physical_root_exits_1_with_range():
 def test_convert_followers_notes_inexact_twin(tmp_path):
     result = run("convert", FOLLOWERS, "--to-delta", "1", "-o", str(tmp_path / "twin.toml"))
     assert result.exit_code == 0
-    assert "close but not exact" in result.stdout
+    assert "note: the followers keep mP" in result.stderr and "close but not exact" not in result.stdout
     data = json.loads(run("convert", FOLLOWERS, "--to-delta", "1", "--json").stdout)
     (twin,) = data["designs"]
     assert twin["exact_twin"] is False
@@ -250,10 +250,10 @@ def test_bifurcate_many_specs_name_files_after_each(tmp_path):
     [
         (["--param", "stiffness"], "--param must be one of"),
         (["--param", "lambda"], "--omega is needed"),
-        (["--param", "omega", "--range", "10:5"], "--range"),
+        (["--param", "omega", "--range", "10rpm:5rpm"], "--range"),
         (["--param", "omega", "--range", "1 kg:2 kg"], "--range"),
         (["--param", "omega", "--theta-range", "-200deg:10deg"], "--theta must lie within -180 deg..180 deg"),
-        (["--param", "mP", "--omega", "100"], "followers"),
+        (["--param", "mP", "--omega", "100rpm"], "followers"),
         ([], "--param"),
     ],
 )

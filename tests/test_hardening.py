@@ -182,7 +182,7 @@ def test_simulation_options_are_bounded(args, needle):
 
 
 def test_starting_outside_the_model_with_followers_is_refused():
-    refused(run("simulate", FOLLOWERS, "--omega", "300rpm", "--theta0", "50"), "--theta0", "89.9")
+    refused(run("simulate", FOLLOWERS, "--omega", "300rpm", "--theta0", "50rad"), "--theta0", "89.9")
 
 
 def test_a_run_that_would_never_finish_is_refused():

@@ -393,21 +393,21 @@ def test_cli_units_and_envelope_options(tmp_path):
 
 
 @pytest.mark.parametrize("args, option", [
-    (["--x", "foo:0:1", "--y", "omega:0:100"], "--x"),
-    (["--x", "lambda", "--y", "omega:0:100"], "--x"),
-    (["--x", "lambda:1.5:0.5", "--y", "omega:0:100"], "--x"),
-    (["--x", "lambda:0:1.5", "--y", "omega:0:100"], "--x"),
+    (["--x", "foo:0:1", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "lambda", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "lambda:1.5:0.5", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "lambda:0:1.5", "--y", "omega:0rpm:100rpm"], "--x"),
     (["--x", "lambda:0.5:1.5", "--y", "omega:-10rpm:1500rpm"], "--y"),
     (["--x", "lambda:0.5:1.5", "--y", "omega:0kg:1kg"], "--y"),
     (["--x", "lambda:0.5:1.5", "--y", "lambda:0.6:0.9"], "--y"),
-    (["--x", "mP:0:0.05", "--y", "omega:0:100"], "--x"),
-    (["--x", "k:0:4", "--y", "omega:0:100"], "--x"),
-    (["--x", "theta_bar:0deg:95deg", "--y", "omega:0:100"], "--x"),
-    (["--x", "lambda:0.5:1.5", "--y", "omega:0:100", "--grid", "1"], "--grid"),
-    (["--x", "lambda:0.5:1.5", "--y", "omega:0:100", "--fold-speed", "500rpm"], "--fold-speed"),
+    (["--x", "mP:0:0.05", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "k:0:4", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "theta_bar:0deg:95deg", "--y", "omega:0rpm:100rpm"], "--x"),
+    (["--x", "lambda:0.5:1.5", "--y", "omega:0rpm:100rpm", "--grid", "1"], "--grid"),
+    (["--x", "lambda:0.5:1.5", "--y", "omega:0rpm:100rpm", "--fold-speed", "500rpm"], "--fold-speed"),
     (["--x", "lambda:0.5:1.5", "--y", "rho:0:1e-3", "--fold-speed", "-5rpm"], "--fold-speed"),
-    (["--x", "lambda:0.5:1.5", "--y", "omega:0:100", "--theta", "0deg:100deg"], "--theta"),
-    (["--x", "lambda:0.5:1.5", "--y", "omega:0:100", "--omega", "10rpm:5rpm"], "--omega"),
+    (["--x", "lambda:0.5:1.5", "--y", "omega:0rpm:100rpm", "--theta", "0deg:100deg"], "--theta"),
+    (["--x", "lambda:0.5:1.5", "--y", "omega:0rpm:100rpm", "--omega", "10rpm:5rpm"], "--omega"),
 ])
 def test_cli_bad_input_exits_2_naming_the_option(tmp_path, args, option):
     res = run(DELTA1, *args, "--out", str(tmp_path))

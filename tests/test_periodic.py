@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 from support import CONFIGS
 
 from swash.analyses.periodic import Plate, periodic_at, periodic_sweep
-from swash.api import _design, load_spec, simulate
+from swash.api import load_spec, simulate
 from swash.numerics.periodic import PeriodicProblem, periodic_orbit
 
 RPM = math.pi / 30.0
@@ -28,7 +28,7 @@ GAUSS_X, GAUSS_W = np.polynomial.legendre.leggauss(20)
 
 @pytest.fixture(scope="module")
 def compressor():
-    return _design(load_spec(CONFIGS / "compressor.toml"))
+    return load_spec(CONFIGS / "compressor.toml").to_design()
 
 
 # -- the model notes, written out again (docs: MODEL.md, eq. 10 and the gas section) ----------------

@@ -119,13 +119,21 @@ def test_defaults_speed_from_the_spec(tmp_path):
 
 
 @pytest.mark.parametrize("args, note", [
-    (["--omega", "3000"], "28647.9 rpm outside the spec's [operating] speeds 600 to 6000 rpm (bare numbers are rad/s: write 3000rpm"),
-    (["--omega", "300rpm"], "300 rpm outside the spec's [operating] speeds 600 to 6000 rpm\n"),
-    (["--crankcase", "20bar", "--omega", "3000rpm"], "Pc = 20 bar outside [Ps, Pd] = [3, 15] bar"),
+    (["--omega", "3000rad/s"], "28647.9 rpm outside the spec's [operating] speeds 600 to 6000 rpm"),
+    (["--omega", "300rpm"], "300 rpm outside the spec's [operating] speeds 600 to 6000 rpm"),
+    (["--crankcase", "20bar", "--omega", "3000rpm"], "Pc = 20 bar lies outside [Ps, Pd] = [3, 15] bar"),
 ])
 def test_notes_on_speeds_and_pressures_outside_the_spec(args, note):
     result = run(str(COMPRESSOR), *args, "--json")
-    assert json.loads(result.stdout) and note in result.stderr + "\n", result.stderr
+    (doc,) = json.loads(result.stdout)
+    assert len(doc["notes"]) == 1 and doc["notes"][0].startswith(note)
+    assert result.stderr.splitlines() == [f"note: {doc['name']}: {doc['notes'][0]}"]
+
+
+def test_a_bare_speed_is_refused_with_the_hint():
+    result = run(str(COMPRESSOR), "--omega", "3000")
+    assert result.exit_code == 2 and result.stdout == ""
+    assert "--omega: 3000 has no unit: write 3000rpm, or 3000rad/s" in result.stderr
 
 
 def test_sweep_json_csv_and_figure(swept):

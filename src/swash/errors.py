@@ -20,3 +20,8 @@ class SpecError(InputError):
 
 class QuantityError(InputError):
     """A value that is not a number of the expected dimension."""
+
+
+class SwashNote(UserWarning):
+    """A note on suspicious input (a speed outside the spec's [operating] speeds, a crankcase pressure
+    outside [Ps, Pd]): the result is computed all the same, and carries the note in ``notes``."""

@@ -187,6 +187,8 @@ class ControlResult:
     boundary: Curve | None = None
     """The curve at the first failing speed (for the figure), None when controllable."""
     source: Source = field(default_factory=Source)
+    notes: tuple[str, ...] = ()
+    """Notes on the inputs (curves asked for outside the envelope): computed all the same."""
 
     @property
     def controllable(self) -> bool:
@@ -226,6 +228,7 @@ class ControlResult:
                       "crankcase_max": s.highest,
                       "min_abs_gain": s.min_abs_gain if math.isfinite(s.min_abs_gain) else None,
                       "theta_at_min_abs_gain": s.theta_at_min_abs_gain} for s in self.spans],
+            "notes": list(self.notes),
         }
 
     def tables(self) -> dict[str, Table]:

@@ -97,6 +97,8 @@ class CycleResult:
     moment: np.ndarray
     torque: np.ndarray
     source: Source = field(default_factory=Source)
+    notes: tuple[str, ...] = ()
+    """Notes on the inputs (a Pc outside [Ps, Pd], no flow at θ): computed all the same."""
 
     @property
     def moment_peak_to_peak(self) -> float:
@@ -153,6 +155,7 @@ class CycleResult:
             "torque_min_phi": self.torque_min_phi,
             "torque_max_phi": self.torque_max_phi,
             "harmonics": [h.as_dict() for h in self.harmonics],
+            "notes": list(self.notes),
         }
 
     def tables(self) -> dict[str, Table]:

@@ -437,6 +437,10 @@ class PeriodicResult:
     sweep: Sweep | None = None
     source: Source = field(default_factory=Source)
     sweep_source: str | None = None
+    start: float | None = None
+    """The averaged equilibrium the shooting started from (reported when no orbit was found)."""
+    notes: tuple[str, ...] = ()
+    """Notes on the inputs (a speed outside [operating], a Pc outside [Ps, Pd]): computed all the same."""
 
     @property
     def stable(self) -> bool:
@@ -462,9 +466,10 @@ class PeriodicResult:
                 "ripple", "multipliers", "max_abs_multiplier", "trace_integral", "averaged_equilibrium",
                 "averaging_error", "natural_frequency", "mean_torque", "torque_min", "torque_max",
                 "torque_peak_to_peak", "indicated_power", "torque_harmonics", "theta_harmonics", "newton_iterations")
-        point = o.as_dict() if o else {}
+        point = o.as_dict() if o else {"averaged_equilibrium": self.start}
         doc |= {key: point.get(key) for key in keys}
         doc["stable"] = self.stable
+        doc["notes"] = list(self.notes)
         if self.sweep is not None:
             doc["sweep"] = self.sweep.as_dict() | {"source": self.sweep_source}
             doc["points"] = [p.as_dict() for p in self.sweep.points]
@@ -525,7 +530,8 @@ def periodic_at(d: Design, omega: float, crankcase: float, near: float | None = 
     if not orbit.converged or why:
         message = (f"no periodic orbit found from the averaged equilibrium θ = {math.degrees(start):.6g}°: "
                    f"{why or orbit.message}")
-        return PeriodicResult(d, omega, crankcase=crankcase, status="not_found", message=message, orbit=None, **info)
+        return PeriodicResult(d, omega, crankcase=crankcase, status="not_found", message=message, orbit=None,
+                              start=start, **info)
     point = orbit_point(orbit, plate, omega, crankcase, start)
     status = "stable" if point.stable else "unstable"
     message = (f"converged in {orbit.iterations} Newton iterations; " +

@@ -9,16 +9,18 @@ ends included. The spec's crankcase pressure is not needed: this analysis solves
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..io.spec import Spec
-from ..model.parameters import FOLLOWER_THETA_LIMIT, PARAMETERS
+from ..io import options
+from ..model.parameters import FOLLOWER_THETA_LIMIT
+from .inputs import about, design_of, envelope, listed, operating_of, source_of, speed
+from .notes import noted, speeds_beyond_envelope
 
 if TYPE_CHECKING:
     from ..analyses.control import ControlResult
-# The package's helpers and the analysis are imported inside the functions: `swash.api` binds
-# this module's function at its top, before its helpers exist, and other commands do not load it.
+# The analysis is imported when a curve is made: the other commands do not load it.
 
 DEFAULT_SPEEDS = 5
 """Curves drawn when no speeds are given: evenly over the envelope's speeds, both ends included."""
@@ -31,17 +33,14 @@ def control(specs, omega=None, theta=None, speeds=None) -> list[ControlResult]:
     ``speeds`` the speeds of the curves: a comma list ("600rpm,1500rpm"), or a list of values
     (numbers in rad/s or strings with units). Every input is checked before any curve is made.
     """
-    from dataclasses import replace
-
     from ..analyses.control import control_curve
-    from . import _about, _design, _source, envelope
 
-    items = specs if isinstance(specs, (list, tuple)) else [specs]
-    listed = _speeds(speeds)
+    items = listed(specs)
+    asked = _speeds(speeds)
     jobs = []
     for spec in items:
-        with _about(spec):
-            d = _design(spec)
+        with about(spec):
+            d = design_of(spec)
             if not d.has_gas:
                 raise InputError("control needs a spec with a [gas] table: the control curve is the crankcase "
                                  "pressure that balances the gas moment on the pistons")
@@ -50,44 +49,37 @@ def control(specs, omega=None, theta=None, speeds=None) -> list[ControlResult]:
                 raise InputError(f"{_theta_source(spec, theta)} must end at or below "
                                  f"{math.degrees(FOLLOWER_THETA_LIMIT):.3g} deg with [gas] (the cycle holds for "
                                  f"0 <= theta < 90 deg); got {math.degrees(env.theta_max):.6g} deg")
-            ws = listed if listed is not None else [
+            ws = asked if asked is not None else [
                 env.omega_min + (env.omega_max - env.omega_min) * i / (DEFAULT_SPEEDS - 1) for i in range(DEFAULT_SPEEDS)]
         jobs.append((spec, d, env, ws))
-    return [replace(control_curve(d, env, ws), source=_source(spec)) for spec, d, env, ws in jobs]
+    results = []
+    for spec, d, env, ws in jobs:
+        r = replace(control_curve(d, env, ws), source=source_of(spec))
+        results.append(noted(r, speeds_beyond_envelope(env, [k.omega for k in r.curves if not k.in_envelope])))
+    return results
 
 
 def _theta_source(spec, theta) -> str:
     if theta is not None:
         return "--theta"
-    operating = spec.operating if isinstance(spec, Spec) else None
+    operating = operating_of(spec)
     if operating is not None and (operating.theta_min is not None or operating.theta_max is not None):
         return "[operating] theta_min/theta_max"
     return "the default angles"
 
 
-def _speeds(value) -> list[float] | None:
+def _speeds(given) -> list[float] | None:
     """--speeds in rad/s: None, a comma list, one value, or a list of numbers or strings."""
-    if value is None:
+    if given is None:
         return None
-    from ..io import options
-
-    if isinstance(value, str):
-        return options.speeds("--speeds", value)
-    values = list(value) if isinstance(value, (list, tuple)) else [value]
+    if isinstance(given, str):
+        return options.speeds("--speeds", given)
+    values = list(given) if isinstance(given, (list, tuple)) else [given]
     if not values:
         raise InputError("--speeds must hold at least one speed")
     if len(values) > options.MAX_SPEEDS:
         raise InputError(f"--speeds: give at most {options.MAX_SPEEDS} speeds; got {len(values)}")
     out = []
     for i, v in enumerate(values, start=1):
-        if isinstance(v, str):
-            w = options.quantity(f"--speeds (speed {i})", v, "angular_speed")
-        elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(f"--speeds: speed {i} must be a finite number; got {v!r}")
-        else:
-            w = float(v)
-        problem = PARAMETERS["omega"].problem(w)
-        if problem is not None:
-            raise InputError(f"--speeds: speed {i} {problem}")
-        out.append(w)
+        out.append(speed(v, f"--speeds (speed {i})"))
     return out

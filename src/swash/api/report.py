@@ -35,14 +35,25 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
+from ..io import options
+from ..io.spec import Spec
 from ..model.parameters import RPM
+from . import defaults
+from .bifurcate import bifurcate
+from .check import check
+from .control import control
+from .cycle import cycle
+from .dal import dal
+from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
+from .periodic import periodic
+from .simulation import simulate
+from .tolerance import tolerance
 
 if TYPE_CHECKING:
     from ..report import Report
 
 __all__ = ["report"]
-# The package's helpers and the analyses are imported inside the functions: `swash.api` binds
-# this module's function at its top, before its helpers exist.
+# The page's builder, its templates and the figures are imported when a page is made.
 
 THETA_DECIMALS = 2
 """The operating angle and the run-up's start are rounded to 0.01° (written as options on the page)."""
@@ -63,11 +74,12 @@ def _seconds_text(t: float) -> str:
     return f"{float(f'{t:.3g}'):g}s"
 
 
-def _range_text(value) -> str | None:
-    """An option's range as the command line writes it ("600rpm:6000rpm"; pairs of numbers in SI)."""
+def _range_text(value, si_unit: str) -> str | None:
+    """An option's range as the command line writes it ("600rpm:6000rpm"; a pair of numbers in SI
+    carries the SI unit, "62.83rad/s:628.3rad/s", as every speed and angle of an option does)."""
     if value is None or isinstance(value, str):
         return value
-    return ":".join(v if isinstance(v, str) else repr(float(v)) for v in value)
+    return ":".join(v if isinstance(v, str) else f"{float(v)!r}{si_unit}" for v in value)
 
 
 def _date() -> str:
@@ -93,8 +105,8 @@ class _Line:
         return " ".join(shlex.quote(w) for w in self.words)
 
 
-def report(specs, omega=None, theta=None, vary=None, samples: int = 10_000, seed: int = 0,
-           distribution: str = "normal", out: str | Path | None = None,
+def report(specs, omega=None, theta=None, vary=None, samples: int | None = None, seed: int | None = None,
+           distribution: str | None = None, out: str | Path | None = None,
            progress: Callable[[str], None] | None = None, command: str | None = None) -> list[Report]:
     """The report page of each spec (a spec or Design, or a list of them): a list of results.
 
@@ -106,26 +118,24 @@ def report(specs, omega=None, theta=None, vary=None, samples: int = 10_000, seed
     ``command`` is the command line shown on the index. Every input of every spec is checked
     before any analysis runs.
     """
-    from ..io import options
     from ..report import page_names
-    from . import _about, _design, _needs_spring, _source, envelope
 
-    items = specs if isinstance(specs, (list, tuple)) else [specs]
+    items = listed(specs)
     if not items:
         raise InputError("give at least one spec")
     texts = [] if vary is None else [vary] if isinstance(vary, str) else [str(v) for v in vary]
-    for value, option, low in ((samples, "--samples", 1), (seed, "--seed", 0)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise InputError(f"{option} must be an integer >= {low}; got {value!r}")
-    omega_text, theta_text = _range_text(omega), _range_text(theta)
-    sources = [_source(s) for s in items]
+    samples = count(given(samples, defaults.MONTE_CARLO_SAMPLES), "--samples", 1)
+    seed = count(given(seed, defaults.SEED), "--seed", 0)
+    distribution = given(distribution, defaults.DISTRIBUTION)
+    omega_text, theta_text = _range_text(omega, "rad/s"), _range_text(theta, "rad")
+    sources = [source_of(s) for s in items]
     names = page_names([s.file for s in sources])
     jobs = []
     for spec, source in zip(items, sources):
-        with _about(spec):
-            d = _design(spec)
+        with about(spec):
+            d = design_of(spec)
             env = envelope(spec, omega_text, theta_text)
-            _needs_spring(d, "report")
+            needs_spring(d, "report")
             if texts:
                 options.variations(texts, d, distribution)
         jobs.append((spec, source, d, env))
@@ -142,14 +152,9 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     """Run the analyses of one spec and build its page."""
     from .. import __version__
     from ..analyses.equilibria import whole_run_ramp
-    from ..io.spec import Spec
     from ..report import Report
     from ..report.build import Inputs, OperatingPoint, build_page, document
     from ..report.page import Command, Figure, figure_png, render_page
-    from . import bifurcate, check, dal, simulate, tolerance
-    from .control import control
-    from .cycle import cycle
-    from .periodic import periodic
 
     path = "-" if source.file in ("<stdin>", "-") else (source.file or "SPEC")
     label = source.file or source.title
@@ -290,8 +295,9 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
         ln = envelope_options(line("tolerance", "the tolerance study (tolerance.png)", "tolerance"))
         for v in texts:
             ln.add("--vary", v)
-        ln.add("--samples", samples if samples != 10_000 else None).add("--seed", seed or None)
-        ln.add("--distribution", distribution if distribution != "normal" else None)
+        ln.add("--samples", samples if samples != defaults.MONTE_CARLO_SAMPLES else None)
+        ln.add("--seed", seed if seed != defaults.SEED else None)
+        ln.add("--distribution", distribution if distribution != defaults.DISTRIBUTION else None)
         done("tolerance", ln.add("--out", f"swash-out/{Path(name).stem}"))
         tolerance_result = tolerance([spec], texts, samples, seed, omega_text, theta_text, distribution)[0]
         from ..plots.tolerance import plot_histogram

@@ -1,17 +1,24 @@
-"""The defaults of a simulation: the speed profile, the initial angles, the end time and the limits."""
+"""`simulate` in the Python API: the speed profile, the initial angles, the end time and the limits.
+
+Defaults: θ(0) = θ̄ and θ'(0) = 0; tolerances rtol 1e-8, atol 1e-10; 2,001 output samples; an end
+time long enough to settle (the profile's end plus five 2 % settling times at the final speed;
+a ramp given neither its duration nor the end lasts the whole run, four such allowances long);
+with [gas] the cylinders' pulses (``forcing="cycle"``) from φ0 = 0. The analyses are imported
+when a simulation runs: the other commands do not load them.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
-from ..analyses.equilibria import default_t_end, whole_run_ramp
-from ..analyses.simulation import simulate
-from ..analyses.speed_profile import SpeedProfile
 from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
 from ..model.parameters import PARAMETERS, theta_limit
+from . import defaults
+from . import inputs
+from .inputs import design_of, given, listed, source_of
 
 MAX_SAMPLES = 1_000_000
 MAX_STORED_SAMPLES = 50_000_000
@@ -71,6 +78,8 @@ def _check_length(designs, speeds, angles, t_end: float) -> None:
 
 def _profile(omega, profile, ramp_time, t_end):
     """ω(t) from the options; a ramp with neither --ramp-time nor --t-end comes back as its two speeds."""
+    from ..analyses.speed_profile import SpeedProfile
+
     if isinstance(profile, SpeedProfile):
         return profile
     if (omega is None) == (profile is None):
@@ -79,9 +88,12 @@ def _profile(omega, profile, ramp_time, t_end):
         if ramp_time is not None:
             raise InputError("--ramp-time applies to a ramp --omega LO:HI, not to --omega-profile")
         return options.speed_profile(Path(profile))
-    value = options.speed("--omega", omega) if isinstance(omega, str) else omega
-    if isinstance(value, tuple):
-        w0, w1 = value
+    speed = options.speed("--omega", omega) if isinstance(omega, str) else (
+        tuple(omega) if isinstance(omega, (list, tuple)) else omega)
+    if isinstance(speed, tuple):
+        if len(speed) != 2:
+            raise InputError(f"--omega: a ramp has two speeds; got {omega!r}")
+        w0, w1 = speed
         for w in (w0, w1):
             if PARAMETERS["omega"].problem(w) is not None:
                 raise InputError(f"--omega: speeds must be {PARAMETERS['omega'].rule()}; got {omega!r}")
@@ -89,10 +101,10 @@ def _profile(omega, profile, ramp_time, t_end):
         return (w0, w1) if duration is None else SpeedProfile.ramp(w0, w1, duration)
     if ramp_time is not None:
         raise InputError(f"--ramp-time needs a ramp --omega LO:HI; {omega!r} is one speed")
-    problem = PARAMETERS["omega"].problem(float(value))
+    problem = PARAMETERS["omega"].problem(speed)
     if problem is not None:
         raise InputError(f"--omega {problem}")
-    return SpeedProfile.constant(float(value))
+    return SpeedProfile.constant(float(speed))
 
 
 def _undamped_note(designs, note: str) -> str:
@@ -138,22 +150,41 @@ def _forcing(designs, forcing, phi0) -> tuple[str | None, float]:
             if value is not None:
                 raise InputError(f"{option} is about the gas in the cylinders: it needs a spec with a [gas] table")
         return None, 0.0
-    angle = 0.0 if phi0 is None else (options.quantity("--phi0", phi0, "angle") if isinstance(phi0, str) else phi0)
-    if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not abs(angle) <= MAX_START_ANGLE:
+    angle = given(inputs.value(phi0, "--phi0", "angle"), 0.0)
+    if not abs(angle) <= MAX_START_ANGLE:
         raise InputError(f"--phi0 must be an angle within ±360 deg; got {phi0!r}")
     return forcing or "cycle", float(angle)
 
 
+def simulate(specs, omega=None, *, profile=None, ramp_time=None, t_end=None, theta0=None, theta_dot0=None,
+             rtol: float | None = None, atol: float | None = None, samples: int | None = None, progress=None,
+             forcing=None, phi0=None) -> list:
+    """Time simulations (see `swash simulate`; module doc for the defaults): ``omega`` a speed
+    ("3000rpm") or a ramp ("0rpm:6000rpm"), or ``profile`` a SpeedProfile or a CSV file of t [s]
+    and rpm. With [gas], ``forcing`` is "cycle" (the cylinders' pulses) or "averaged", and ``phi0``
+    the shaft angle at t = 0. One run per spec and initial angle, all in one batch."""
+    items = listed(specs)
+    return run_simulation(items, [design_of(s) for s in items], [source_of(s) for s in items], omega=omega,
+                          profile=profile, ramp_time=ramp_time, t_end=t_end, theta0=theta0, theta_dot0=theta_dot0,
+                          rtol=rtol, atol=atol, samples=samples, progress=progress, forcing=forcing, phi0=phi0)
+
+
 def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end, theta0, theta_dot0, rtol, atol,
                    samples, progress, forcing=None, phi0=None):
-    """Resolve the defaults of `swash simulate` and run the batch (see :func:`swash.api.simulate`)."""
+    """Resolve the defaults of `swash simulate` and run the batch (see :func:`simulate`)."""
+    from ..analyses.equilibria import default_t_end, whole_run_ramp
+    from ..analyses.simulation import simulate as run_batch
+
     forcing, phi0 = _forcing(designs, forcing, phi0)
     t_end = _positive_time(t_end, "--t-end")
     ramp_time = _positive_time(ramp_time, "--ramp-time")
+    rtol, atol = given(rtol, defaults.RTOL), given(atol, defaults.ATOL)
     _tolerances(rtol, atol)
+    samples = given(samples, defaults.TRAJECTORY_SAMPLES)
     if isinstance(samples, bool) or not isinstance(samples, int) or not 2 <= samples <= MAX_SAMPLES:
         raise InputError(f"--samples must be from 2 to {MAX_SAMPLES}; got {samples}")
-    if isinstance(theta_dot0, bool) or not isinstance(theta_dot0, (int, float)) or not abs(theta_dot0) <= MAX_START_RATE:
+    theta_dot0 = given(inputs.value(theta_dot0, "--theta-dot0", "angular_speed", "deg/s"), defaults.THETA_DOT0)
+    if not abs(theta_dot0) <= MAX_START_RATE:
         raise InputError(f"--theta-dot0 must be finite and at most {MAX_START_RATE:g} rad/s in magnitude; got {theta_dot0!r}")
     speeds = _profile(omega, profile, ramp_time, t_end)
     angles = options.initial_angles("--theta0", theta0) if isinstance(theta0, str) else theta0
@@ -173,6 +204,6 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
         raise InputError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "
                          "may hold; use fewer --theta0 values or --samples")
     stops = [s.stop_limits() if isinstance(s, Spec) else None for s in items]
-    return simulate(designs, speeds, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
+    return run_batch(designs, speeds, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
                     atol=atol, samples=samples, stops=stops, sources=sources, progress=progress, forcing=forcing,
                     phi0=phi0)

@@ -51,7 +51,10 @@ def _version(value: bool) -> None:
 
 def make_app(names: tuple[str, ...] = COMMANDS) -> typer.Typer:
     """The typer app with the commands ``names`` registered."""
-    app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
+    from .common import SwashCommand, SwashGroup
+
+    app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP,
+                      cls=SwashGroup)
 
     @app.callback()
     def swash(version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_version,
@@ -60,7 +63,7 @@ def make_app(names: tuple[str, ...] = COMMANDS) -> typer.Typer:
 
     for name in names:
         module = importlib.import_module(f"{__name__}.{name}")
-        app.command(module.NAME)(module.command)
+        app.command(module.NAME, cls=SwashCommand)(module.command)
     return app
 
 

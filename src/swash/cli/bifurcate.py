@@ -8,8 +8,10 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
+from ..model.parameters import SWEEPABLE
 from .common import (
-    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets, warn,
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, plural, present, save, say, show_table,
+    targets,
 )
 
 NAME = "bifurcate"
@@ -21,11 +23,11 @@ def command(
     ctx: typer.Context,
     specs: SpecArgs = None,
     param: Annotated[
-        Optional[str], typer.Option("--param", help="omega, lambda, l, k, theta_bar, rho, mG, r, moment or mP",
-                                    show_default=False)
+        Optional[str], typer.Option("--param", help=f"the parameter: {', '.join(SWEEPABLE)} (default: the spec's "
+                                    "[sweep] param)", show_default=False)
     ] = None,
-    span: Annotated[Optional[str], typer.Option("--range", help="parameter range START:STOP (units allowed)",
-                                                show_default=False)] = None,
+    span: Annotated[Optional[str], typer.Option("--range", help="parameter range START:STOP, a speed or an angle with its "
+                                                "unit (0rpm:6000rpm, -10deg:40deg)", show_default=False)] = None,
     theta: Annotated[
         Optional[str], typer.Option("--theta", "--theta-range", help="θ window START:STOP, e.g. -10deg:60deg",
                                     show_default=False)
@@ -64,12 +66,12 @@ def show(diagram) -> None:
         table.add_row(s.type, display_value(diagram.param, s.param), f"{math.degrees(s.theta):.6g}")
     if not diagram.special_points:
         table.add_row("(none)", "-", "-")
-    out.print(table)
+    show_table(table)
     stable = sum(int(b.stable.any()) for b in diagram.branches)
-    say(f"{len(diagram.branches)} branches ({stable} with stable parts)")
+    say(f"{plural(len(diagram.branches), 'branch', 'branches')} ({stable} with stable parts)")
     for p in diagram.degenerate:
-        say(f"note: at {diagram.param} = {display_value(diagram.param, p)} every θ is an equilibrium "
-            "(the design has no spring and no moment there); drawn as one line")
+        note(f"at {diagram.param} = {display_value(diagram.param, p)} every θ is an equilibrium "
+             "(the design has no spring and no moment there); drawn as one line")
     if not diagram.branches:
-        warn("note: no equilibrium found in the window; a very wide window can hide branches from the seed "
+        note("no equilibrium found in the window; a very wide window can hide branches from the seed "
              "scan (41 lines each way): narrow --range or --theta")

@@ -9,7 +9,9 @@ import typer
 from rich.table import Table
 
 from ..model.parameters import RPM
-from .common import DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, say
+from .common import (
+    DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, print_json, say, show_table,
+)
 
 NAME = "check"
 SUGGESTED = {"k": "smallest spring k", "lambda": "nearest λ", "theta_bar": "nearest θ̄"}
@@ -75,7 +77,7 @@ def show(docs: list[dict]) -> None:
             deg(r["theta_at_min"]), deg(r["theta_at_max"]), margin,
             "-" if r["min_stiffness"] is None else f"{r['min_stiffness']:.4g}", rpm(r["return_speed"]),
         )
-    out.print(table)
+    show_table(table)
     for r in docs:
         for field, sug in (r.get("suggestions") or {}).items():
             who = r["name"] or r["file"]
@@ -85,5 +87,5 @@ def show(docs: list[dict]) -> None:
                 value = f"{math.degrees(sug['value']):.6g} deg" if field == "theta_bar" else f"{sug['value']:.6g}"
                 say(f"{who}: {SUGGESTED[field]} that passes: {value} -> {sug['spec']}")
     if any(r.get("suggestions") for r in docs):
-        say("note: each suggestion sits on the pass/fail boundary of this envelope (it passes with no margin); "
-            "the written specs carry the envelope; add a margin for tolerances (see `swash tolerance`)")
+        note("each suggestion sits on the pass/fail boundary of this envelope (it passes with no margin); "
+             "the written specs carry the envelope; add a margin for tolerances (see `swash tolerance`)")

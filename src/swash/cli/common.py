@@ -15,6 +15,7 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
+from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from ..errors import InputError, SpecError
 
@@ -35,8 +36,50 @@ def on_terminate(signum, frame) -> None:
     raise Terminated()
 STDIN = "-"
 
+
+def _verbatim(text: str | None) -> str | None:
+    """A help text as written: paragraphs joined into lines, and escaped for rich markup."""
+    if not text:
+        return text
+    from rich.markup import escape
+
+    return "\n\n".join(escape(" ".join(par.split())) for par in text.split("\n\n"))
+
+
+class _TypesOfValues:
+    """Flags and spec arguments show no type in help, and a repeatable option the type of one value
+    ("<bool>", "<list[str]>" say nothing to a user)."""
+
+    def get_params(self, ctx):
+        params = super().get_params(ctx)
+        for param in params:
+            if isinstance(param, TyperArgument) or getattr(param, "is_flag", False):
+                param.display_type_rich = lambda ctx: None
+            elif getattr(param, "multiple", False):
+                shown = type(param).display_type_rich(param, ctx) or ""
+                one = shown.removeprefix("<list[").removesuffix("]>")
+                param.display_type_rich = lambda ctx, one=one: f"<{one}>" if one else None
+        return params
+
+
+class SwashCommand(_TypesOfValues, TyperCommand):
+    """A command whose help says what its text says: rich markup would read the spec tables a help names
+    ("[gas]", "[operating]") as tags and drop them, so every help text is escaped here, once for all
+    commands."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.help = _verbatim(self.help)
+        for param in self.params:
+            param.help = _verbatim(param.help)
+
+
+class SwashGroup(_TypesOfValues, TyperGroup):
+    """The `swash` group: its options' help shows no types either."""
+
+
 SpecArgs = Annotated[Optional[list[str]], typer.Argument(help="spec files (TOML or YAML); - for standard input",
-                                                         show_default=False)]
+                                                         show_default=False, metavar="SPEC")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="print only JSON on stdout")]
 OutOpt = Annotated[Optional[Path], typer.Option(
     "--out", help="folder for the CSV and PNG outputs, created if missing (default swash-out; with --json, "
@@ -53,13 +96,25 @@ def out_folder(out_dir: Path | None, json_out: bool) -> Path | None:
 
 
 def say(text: str) -> None:
-    """A line for people on stdout, shown verbatim (no markup)."""
+    """A line for people on stdout, shown verbatim (no markup), wrapped between words at the console's width."""
     out.print(text, markup=False)
 
 
 def warn(text: str) -> None:
     """A message on stderr, one unwrapped line per problem (scripts grep them)."""
     err.print(text, markup=False, soft_wrap=True)
+
+
+def note(text: str) -> None:
+    """A note for people: on stderr, one unwrapped line (the README's promise: errors and notes on stderr)."""
+    warn(f"note: {text}")
+
+
+def notes(results) -> None:
+    """Every note of every result (suspicious input, computed all the same), one line each on stderr."""
+    for r in results:
+        for text in r.notes:
+            note(f"{r.source.title}: {text}")
 
 
 def guarded(name: str):
@@ -69,8 +124,8 @@ def guarded(name: str):
         @functools.wraps(command)
         def run(*args, **kwargs):
             try:
-                with warnings.catch_warnings():  # numerical warnings are no message for people
-                    warnings.simplefilter("ignore", RuntimeWarning)
+                with warnings.catch_warnings():  # the command line speaks in its own lines: the results' notes
+                    warnings.simplefilter("ignore")  # (SwashNote), never a library's or a numerical warning
                     return command(*args, **kwargs)
             except (typer.Exit, typer.Abort, SystemExit):
                 raise
@@ -195,3 +250,15 @@ def cell(text: str):
     from rich.text import Text
 
     return Text(text)
+
+
+def show_table(table, console: Console | None = None) -> None:
+    """A table for people, every number whole at any width (:mod:`swash.cli.tables`)."""
+    from .tables import print_table
+
+    print_table(console or out, table)
+
+
+def plural(count: int, word: str, words: str | None = None) -> str:
+    """"1 branch", "3 branches": the count and the word it takes."""
+    return f"{count:,} {word if count == 1 else (words or word + 's')}"

@@ -11,8 +11,8 @@ from rich.table import Table
 
 from ..model.parameters import RPM
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
-    warn,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, present, save, say, show_table,
+    targets,
 )
 
 NAME = "control"
@@ -42,12 +42,7 @@ def command(
     loaded = load_specs(ctx, specs)
     files = targets(out_dir, json_out, loaded, FILES)
     results = control(loaded, omega, theta, speeds)
-    for r in results:
-        outside = [k.omega for k in r.curves if not k.in_envelope]
-        if outside:
-            e = r.envelope
-            warn(f"note: {r.source.title}: {', '.join(f'{w / RPM:.6g} rpm' for w in outside)} outside the envelope "
-                 f"{e.omega_min / RPM:.6g}-{e.omega_max / RPM:.6g} rpm: drawn, but the verdict covers the envelope")
+    notes(results)
     save(files, results, contents, not no_plot)
     present(files, results, show, json_out, not no_plot)
     if not all(r.controllable for r in results):
@@ -84,7 +79,7 @@ def show(r) -> None:
     margin = "-" if r.margin is None else f"{r.margin / RPM:+.6g}"
     verdict.add_row("[green]CONTROLLABLE[/]" if r.controllable else "[red]NOT CONTROLLABLE[/]", cell(failure_text(r)),
                     margin)
-    out.print(verdict)
+    show_table(verdict)
     table = Table()
     for col in ("speed [rpm]", "Pc at θ_min [bar]", "Pc at θ_max [bar]", "Pc span [bar]", "min |dθ/dPc| [deg/bar]",
                 "folds (θ [deg], Pc [bar])"):
@@ -97,7 +92,7 @@ def show(r) -> None:
                       f"{span.lowest / BAR:.6g}-{span.highest / BAR:.6g}", gain,
                       ", ".join(f"{math.degrees(f.theta):.4g}°, {f.crankcase / BAR:.6g}"
                                 + (" (corner)" if f.kind == "corner" else "") for f in folds) or "-")
-    out.print(table)
+    show_table(table)
     if r.critical is not None and r.controllable:
         c = r.critical
         say(f"the curve first fails at {c.speed / RPM:.6g} rpm ({c.reason}, θ = {math.degrees(c.theta):.4g}°, "

@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..errors import InputError
-from .common import EXIT_FAIL, JsonOpt, err, guarded, load_specs, out, warn
+from .common import EXIT_FAIL, JsonOpt, err, guarded, load_specs, note, out, show_table, warn
 
 NAME = "convert"
 SUFFIXES = (".toml", ".yaml", ".yml")
@@ -90,10 +90,10 @@ def show(report, console) -> None:
     forms = [dimensionless_form(d) for d in result.designs]
     for heading, value in rows:
         table.add_row(heading, value(src, src_form), *(value(result.designs[i], forms[i]) for i, _ in columns))
-    console.print(table)
+    show_table(table, console)
     scale = candidates[result.chosen]["scale"]
     console.print(f"c, k and the external moment are scaled by A_new/A_old = {scale:.6g}, which keeps c/A, k/A and "
                   "M/A and so θ(t)", markup=False)
     if src.has_followers:
-        console.print(f"note: the followers keep mP = {src.mP:g} kg, so the twin is close but not exact: "
-                      f"MP/A changes by {100 * result.follower_mismatch():+.3g} %", markup=False)
+        note(f"the followers keep mP = {src.mP:g} kg, so the twin is close but not exact: "
+             f"MP/A changes by {100 * result.follower_mismatch():+.3g} %")

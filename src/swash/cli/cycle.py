@@ -8,14 +8,14 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, targets, warn
+from ..model.parameters import RPM
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, present, save, show_table, targets
 
 NAME = "cycle"
 FILES = ["cycle.csv", "cycle.png"]
 SHOWN_MULTIPLES = 3
 """The table shows the harmonics n, 2n, 3n (--json lists every order up to 4n)."""
 BAR = 1e5
-RPM = math.pi / 30.0
 CRANKCASE_WORDS = {"option": "--crankcase", "spec": "the spec's [gas] crankcase",
                    "balance": "balance pressure P*: the gas alone holds θ"}
 OMEGA_WORDS = {"option": "--omega", "spec": "the spec's [operating] omega_max", "default": "default"}
@@ -43,8 +43,7 @@ def command(
     loaded = load_specs(ctx, specs)
     results = cycle(loaded, theta, crankcase, omega)
     files = targets(out_dir, json_out, loaded, FILES)
-    for r in results:
-        _notes(r)
+    notes(results)
     save(files, results, contents, not no_plot)
     present(files, results, show, json_out, not no_plot)
 
@@ -53,18 +52,6 @@ def contents(result):
     from ..plots.cycle import figure
 
     return result.tables(), {"cycle.png": lambda: figure(result)}
-
-
-def _notes(r) -> None:
-    d, who = r.design, r.source.title
-    if not r.flows:
-        why = ("zero stroke: V = V0 and the gas stays at Pd" if r.theta == 0.0 else
-               f"below the no-flow angle {math.degrees(r.no_flow_angle):.6g} deg the re-expanding gas never falls to Ps")
-        warn(f"note: {who}: no gas flows at θ = {math.degrees(r.theta):.6g} deg ({why}): no valve opens, the mean "
-             "torque, the power and the volumetric efficiency are 0")
-    if not d.suction <= r.crankcase <= d.discharge:
-        warn(f"note: {who}: Pc = {r.crankcase / BAR:.6g} bar lies outside [Ps, Pd] = [{d.suction / BAR:.6g}, "
-             f"{d.discharge / BAR:.6g}] bar: the control valve cannot hold it (computed all the same)")
 
 
 def show(r) -> None:
@@ -102,4 +89,4 @@ def show(r) -> None:
         label = "n" if m == 1 else f"{m}n"
         row(f"harmonic order {m * r.n} ({label})", f"{h.moment:.4g} / {h.torque:.4g}", "N·m",
             "amplitude in moment / torque")
-    out.print(table)
+    show_table(table)

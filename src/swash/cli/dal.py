@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, SpecArgs, cell, guarded, load_specs, out, print_json
+from .common import JsonOpt, SpecArgs, cell, guarded, load_specs, print_json, show_table
 
 NAME = "dal"
 VERDICT = "θ = 0 (c = k = 0)"
@@ -44,4 +44,4 @@ def command(
             fmt(r["dal0"], 5), fmt(r["dal1"], 5), fmt(r["dal"], 5), fmt(r["C"], 4), fmt(r["K"], 4),
             fmt(r["nu"], 4), r["verdict"],
         )
-    out.print(table)
+    show_table(table)

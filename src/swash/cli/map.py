@@ -8,7 +8,10 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, targets, warn
+from ..api import defaults
+from .common import (
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, plural, present, save, show_table, targets,
+)
 
 NAME = "map"
 FILES = ["grid.csv", "folds.csv", "cusps.csv", "dal_one.csv", "map.png"]
@@ -21,7 +24,9 @@ def command(
     x: Annotated[str, typer.Option("--x", help="x axis P:LO:HI, e.g. lambda:0.5:1.5 (units allowed)",
                                    show_default=False)] = ...,
     y: Annotated[str, typer.Option("--y", help="y axis Q:LO:HI, e.g. omega:0rpm:1500rpm", show_default=False)] = ...,
-    grid: Annotated[int, typer.Option("--grid", help="grid points per axis of the verdict grid")] = 200,
+    grid: Annotated[Optional[int], typer.Option(
+        "--grid", help=f"grid points per axis of the verdict grid (default {defaults.MAP_GRID})",
+        show_default=False)] = None,
     fold_speed: Annotated[
         Optional[str], typer.Option("--fold-speed", help="shaft speed of the fold curves of a map without an ω axis "
                                     "(default: the envelope's omega_max)", show_default=False),
@@ -47,7 +52,7 @@ def command(
     save(files, maps, contents, not no_plot)
     present(files, maps, show, json_out, not no_plot)
     if not json_out and any(not m.folds.curves for m in maps):
-        warn("note: no fold curve crosses the window of some maps")
+        note("no fold curve crosses the window of some maps")
 
 
 def contents(smap):
@@ -72,8 +77,8 @@ def show(smap) -> None:
     summary.add_row("grid", f"{n} × {n}, {100 * smap.grid.passed_fraction:.3g} % pass")
     speed = "" if smap.folds.omega is None else f" at ω = {display_value('omega', smap.folds.omega)}"
     summary.add_row("fold curves", f"{len(smap.folds.curves)}{speed}")
-    summary.add_row("Λδ = 1", f"{len(smap.dal_one)} curves" if smap.dal_one else "-")
-    out.print(summary)
+    summary.add_row("Λδ = 1", plural(len(smap.dal_one), "curve") if smap.dal_one else "-")
+    show_table(summary)
     if smap.folds.cusps:
         table = Table(title="cusps (f = f_θ = f_θθ = 0)")
         table.add_column(cell(axis_label(px)), justify="right")
@@ -81,4 +86,4 @@ def show(smap) -> None:
         table.add_column("θ \\[deg]", justify="right")
         for c in smap.folds.cusps:
             table.add_row(f"{c.x * scale(px):.6g}", f"{c.y * scale(py):.6g}", f"{math.degrees(c.theta):.6g}")
-        out.print(table)
+        show_table(table)

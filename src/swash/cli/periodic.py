@@ -12,8 +12,8 @@ from rich.table import Table
 
 from ..model.parameters import RPM
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
-    warn,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, plural, present, save, say,
+    show_table, targets,
 )
 
 NAME = "periodic"
@@ -54,8 +54,7 @@ def command(
     loaded = load_specs(ctx, specs)
     results = periodic(loaded, omega, crankcase, sweep)
     files = targets(out_dir, json_out, loaded, SWEEP_FILES if sweep is not None else FILES)
-    for spec, r in zip(loaded, results):
-        _notes(spec, r)
+    notes(results)
     save(files, results, contents, not no_plot)
     present(files, results, show, json_out, not no_plot)
     if not all(r.stable for r in results):
@@ -66,27 +65,6 @@ def contents(result):
     from ..plots.periodic import figure
 
     return result.tables(), {"periodic.png": lambda: figure(result)}
-
-
-def _notes(spec, r) -> None:
-    """Say when the speed lies outside the spec's [operating] speeds, or Pc outside [Ps, Pd]."""
-    sw, d, who = r.sweep, r.design, r.source.title
-    speeds = (sw.start, sw.stop) if sw is not None and sw.param == "omega" else (r.omega,)
-    pressures = (sw.start, sw.stop) if sw is not None and sw.param == "crankcase" else (r.crankcase,)
-    op = spec.operating
-    lo, hi = (op.omega_min, op.omega_max) if op is not None else (None, None)
-    outside = [w for w in speeds if (lo is not None and w < lo * (1 - 1e-12)) or (hi is not None and w > hi * (1 + 1e-12))]
-    # a bare number meant as rpm: read as rpm it would lie inside the speeds
-    as_rpm = any((lo or 0.0) <= w * RPM <= (hi or math.inf) for w in outside)
-    if outside:
-        warn(f"note: {who}: {', '.join(f'{w / RPM:.6g} rpm' for w in outside)} outside the spec's [operating] speeds "
-             f"{'-' if lo is None else f'{lo / RPM:.6g}'} to {'-' if hi is None else f'{hi / RPM:.6g}'} rpm"
-             + (f" (bare numbers are rad/s: write {outside[0]:.6g}rpm for rpm)" if as_rpm else ""))
-    beyond = [p for p in pressures if not d.suction <= p <= d.discharge]
-    if beyond:
-        warn(f"note: {who}: Pc = {', '.join(f'{p / BAR:.6g}' for p in beyond)} bar outside [Ps, Pd] = "
-             f"[{d.suction / BAR:.6g}, {d.discharge / BAR:.6g}] bar: the control valve cannot hold it (computed all "
-             "the same)")
 
 
 def _verdict(r) -> str:
@@ -132,7 +110,7 @@ def show(r) -> None:
         for h_t, h_q in list(zip(o.theta_harmonics, o.torque_harmonics))[:SHOWN_MULTIPLES]:
             row(f"harmonic order {h_t.order}", f"{math.degrees(h_t.amplitude):.4g} / {h_q.amplitude:.4g}", "deg / N·m",
                 "amplitude in θ / in torque")
-    out.print(table)
+    show_table(table)
 
 
 def show_sweep(r) -> None:
@@ -140,7 +118,7 @@ def show_sweep(r) -> None:
     shown = (lambda p: f"{p / RPM:.6g} rpm") if sw.param == "omega" else (lambda p: f"{p / BAR:.6g} bar")
     fixed = f"Pc = {r.crankcase / BAR:.6g} bar" if sw.param == "omega" else f"{r.omega / RPM:.6g} rpm"
     say(f"{r.source.title}: periodic orbit along {sw.param} from {shown(sw.start)} to {shown(sw.stop)} "
-        f"({r.sweep_source}), {fixed}: {len(sw.points)} orbits")
+        f"({r.sweep_source}), {fixed}: {plural(len(sw.points), 'orbit')}")
     verdict = Table()
     for col in ("verdict", "note", "least stable orbit", "max |μ|", "largest ripple [deg]"):
         verdict.add_column(col.replace("[", "\\["))
@@ -149,7 +127,7 @@ def show_sweep(r) -> None:
     verdict.add_row(_verdict(r), cell(r.message), "-" if o is None else shown(getattr(o, sw.param)),
                     "-" if o is None else f"{o.max_abs_multiplier:.6g}",
                     "-" if biggest is None else f"{math.degrees(biggest.ripple):.4g} at {shown(getattr(biggest, sw.param))}")
-    out.print(verdict)
+    show_table(verdict)
     if sw.special_points:
         table = Table(title="where a multiplier leaves the unit circle")
         for col in ("type", sw.param, "n ω / natural frequency", "multipliers"):
@@ -158,4 +136,4 @@ def show_sweep(r) -> None:
             ratio = "-" if s.frequency_ratio is None else f"{s.frequency_ratio:.4g}"
             table.add_row(SPECIAL_WORDS.get(s.type, s.type), shown(s.param), ratio,
                           ", ".join(f"{m.real:+.4f}{m.imag:+.4f}i" for m in s.multipliers))
-        out.print(table)
+        show_table(table)

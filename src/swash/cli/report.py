@@ -10,8 +10,9 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
+from ..api import defaults
 from .common import (
-    DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, out, print_json, say, warn,
+    DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, print_json, say, show_table, warn,
 )
 
 NAME = "report"
@@ -28,8 +29,11 @@ def command(
     vary: Annotated[Optional[list[str]], typer.Option(
         "--vary", help="add the tolerance study: FIELD=SPREAD[:normal|uniform], e.g. k=5%, l=0.1mm; repeat for each "
         "field", show_default=False)] = None,
-    samples: Annotated[int, typer.Option("--samples", help="Monte Carlo samples of the tolerance study")] = 10_000,
-    seed: Annotated[int, typer.Option("--seed", help="random seed of the tolerance study")] = 0,
+    samples: Annotated[Optional[int], typer.Option(
+        "--samples", help=f"Monte Carlo samples of the tolerance study (default {defaults.MONTE_CARLO_SAMPLES:,})",
+        show_default=False)] = None,
+    seed: Annotated[Optional[int], typer.Option(
+        "--seed", help=f"random seed of the tolerance study (default {defaults.SEED})", show_default=False)] = None,
     out_dir: OutOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
@@ -69,4 +73,4 @@ def show(results) -> None:
         margin = "-" if check["margin"] is None else f"{check['margin'] / RPM:+.6g}"
         table.add_row(cell(r.source.title), "[green]PASS[/]" if r.passed else "[red]FAIL[/]", why, control, margin,
                       cell(str(r.path) if r.path else "-"))
-    out.print(table)
+    show_table(table)

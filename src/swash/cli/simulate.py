@@ -9,9 +9,10 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
+from ..api import defaults
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, out, print_json, save, say, targets, warn,
-    wrote,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, err, guarded, load_specs, note, plural, print_json, save, say,
+    show_table, targets, warn, wrote,
 )
 
 NAME = "simulate"
@@ -48,13 +49,19 @@ def command(
     t_end: Annotated[Optional[str], typer.Option("--t-end", help="end time, e.g. 5 or 500ms (default: long enough to "
                                                  "settle)", show_default=False)] = None,
     theta0: Annotated[
-        Optional[str], typer.Option("--theta0", help="initial angle, or a grid -10deg:40deg:1deg (default θ̄)",
-                                    show_default=False)
+        Optional[str], typer.Option("--theta0", help="initial angle, e.g. 15deg, or a grid -10deg:40deg:1deg "
+                                    "(default θ̄)", show_default=False)
     ] = None,
-    theta_dot0: Annotated[float, typer.Option("--theta-dot0", help="initial angular velocity (rad/s)")] = 0.0,
-    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance")] = 1e-8,
-    atol: Annotated[float, typer.Option("--atol", help="absolute tolerance")] = 1e-10,
-    samples: Annotated[int, typer.Option("--samples", help="points of the uniform output grid")] = 2001,
+    theta_dot0: Annotated[Optional[str], typer.Option(
+        "--theta-dot0", help=f"initial angular velocity of the plate, e.g. 10deg/s or 0.2rad/s (default "
+        f"{defaults.THETA_DOT0:g})", show_default=False)] = None,
+    rtol: Annotated[Optional[float], typer.Option("--rtol", help=f"relative tolerance (default {defaults.RTOL:g})",
+                                                  show_default=False)] = None,
+    atol: Annotated[Optional[float], typer.Option("--atol", help=f"absolute tolerance (default {defaults.ATOL:g})",
+                                                  show_default=False)] = None,
+    samples: Annotated[Optional[int], typer.Option(
+        "--samples", help=f"points of the uniform output grid (default {defaults.TRAJECTORY_SAMPLES:,})",
+        show_default=False)] = None,
     forcing: Annotated[Optional[str], typer.Option("--forcing", help="with [gas]: cycle (the cylinders' pulses, the "
                                                    "default) or averaged (their cycle average)",
                                                    show_default=False)] = None,
@@ -86,12 +93,12 @@ def command(
         for i in range(len(groups)):
             wrote(files, i, not no_plot)
     if runs[0].run.forcing == "averaged" and not json_out:
-        warn("note: the gas acts as its cycle average M_gas(θ; Pc) (--forcing averaged: no per-revolution ripple)")
+        note("the gas acts as its cycle average M_gas(θ; Pc) (--forcing averaged: no per-revolution ripple)")
     bad = [r for r in rows if r["status"] != "finished"]
     for r in bad[:3]:
         warn(f"error: {r['file']} (θ0 = {math.degrees(r['theta0']):.4g} deg): {r['message']}")
     if len(bad) > 3:
-        warn(f"error: {len(bad) - 3} more runs did not finish (see --json)")
+        warn(f"error: {plural(len(bad) - 3, 'more run')} did not finish (see --json)")
     if bad:
         raise typer.Exit(EXIT_FAIL)
 
@@ -117,19 +124,19 @@ def show(rows: list[dict], run) -> None:
 
     table = Table(title=cell(f"Simulation: {run.profile.description}, t_end = {run.t_end:.4g} s ({run.t_end_source})"))
     ripple = any(r["ripple"] is not None for r in rows)
-    for col in ("spec", "θ0 \\[deg]", "final θ", "min θ", "max θ", "overshoot", "2 % settling \\[s]",
-                "equilibrium \\[deg]") + (("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
+    for col in ("spec", "θ0 \\[deg]", "final θ \\[deg]", "min θ \\[deg]", "max θ \\[deg]", "overshoot \\[%]",
+                "2 % settling \\[s]", "equilibrium \\[deg]") + (("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
         table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
     shown = rows if len(rows) <= SHOWN else rows[:SHOWN // 2] + rows[-SHOWN // 2:]
     for r in shown:
         table.add_row(
             cell(r["name"] or r["file"]), deg(r["theta0"]), deg(r["final_theta"]), deg(r["min_theta"]), deg(r["max_theta"]),
-            "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g} %",
+            "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g}",
             "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
             deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),
             *((f"{math.degrees(r['ripple']):.3g}" if r["ripple"] is not None else "-",) if ripple else ()),
-            _branch(r), r["status"] + (f", {len(r['impacts'])} impacts" if r["impacts"] else ""),
+            _branch(r), r["status"] + (f", {plural(len(r['impacts']), 'impact')}" if r["impacts"] else ""),
         )
-    out.print(table)
+    show_table(table)
     if len(rows) > SHOWN:
-        say(f"({len(rows) - SHOWN} more runs in --json)")
+        say(f"({plural(len(rows) - SHOWN, 'more run')} in --json)")

@@ -9,8 +9,9 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM, VARIABLE
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, present, save, targets
+from ..api import defaults
+from ..model.parameters import PARAMETERS, RPM, VARIABLE
+from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, present, save, show_table, targets
 
 NAME = "tolerance"
 FILES = ["tolerance.csv", "tolerance.png"]
@@ -38,18 +39,23 @@ def command(
         typer.Option("--vary", help="FIELD=SPREAD[:normal|uniform], e.g. mG=2%, l=0.1mm; repeat for each field "
                      f"({', '.join(VARIABLE)})", show_default=False),
     ] = ...,
-    samples: Annotated[int, typer.Option("--samples", help="number of Monte Carlo samples")] = 10_000,
-    seed: Annotated[int, typer.Option("--seed", help="random seed (same seed, same numbers)")] = 0,
+    samples: Annotated[Optional[int], typer.Option(
+        "--samples", help=f"number of Monte Carlo samples (default {defaults.MONTE_CARLO_SAMPLES:,})",
+        show_default=False)] = None,
+    seed: Annotated[Optional[int], typer.Option(
+        "--seed", help=f"random seed: same seed, same numbers (default {defaults.SEED})", show_default=False)] = None,
     omega: Annotated[Optional[str], typer.Option("--omega", help="speed range LO:HI, e.g. 0rpm:1500rpm",
                                                  show_default=False)] = None,
     theta: Annotated[Optional[str], typer.Option("--theta", help="angle window LO:HI, e.g. 0deg:30deg",
                                                  show_default=False)] = None,
-    distribution: Annotated[str, typer.Option("--distribution", help="normal (spread = 1 sd) or uniform "
-                                              "(spread = half-width)")] = "normal",
-    workers: Annotated[int, typer.Option("--workers", help="local worker processes")] = 1,
+    distribution: Annotated[Optional[str], typer.Option(
+        "--distribution", help=f"normal (spread = 1 sd) or uniform (spread = half-width); default "
+        f"{defaults.DISTRIBUTION}", show_default=False)] = None,
+    workers: Annotated[Optional[int], typer.Option(
+        "--workers", help=f"local worker processes (default {defaults.WORKERS})", show_default=False)] = None,
     scheduler: Annotated[
         Optional[str], typer.Option("--scheduler", show_default=False,
-                                    help='run on the Dask cluster at this address (needs pip install "swash\\[dask]")')
+                                    help='run on the Dask cluster at this address (needs pip install "swash[dask]")')
     ] = None,
     out_dir: OutOpt = None,
     no_plot: NoPlotOpt = False,
@@ -60,7 +66,8 @@ def command(
 
     loaded = load_specs(ctx, specs)
     files = targets(out_dir, json_out, loaded, FILES)
-    with progress_bar(samples * len(loaded), f"{samples * len(loaded):,} samples") as progress:
+    total = (defaults.MONTE_CARLO_SAMPLES if samples is None else samples) * len(loaded)
+    with progress_bar(total, f"{total:,} samples") as progress:
         results = api.tolerance(loaded, vary, samples, seed, omega, theta, distribution, workers, scheduler, progress)
     save(files, results, contents, not no_plot)
     present(files, results, lambda r: show_tolerance(r.as_dict(), r.source.title), json_out, not no_plot)
@@ -91,7 +98,7 @@ def show_tolerance(doc: dict, title: str) -> None:
     for col in ("mean", "std", "1 %", "50 %", "99 %", "min", "max"):
         table.add_column(col, justify="right")
     table.add_row(*(fmt(d[k], 6) for k in ("mean", "std", "p01", "p50", "p99", "min", "max")))
-    out.print(table)
+    show_table(table)
     lo, hi = doc["fail_ci"]
     reasons = ", ".join(f"{k} {v:,}" for k, v in doc["reasons"].items() if v) or "none"
     out.print(
@@ -100,10 +107,13 @@ def show_tolerance(doc: dict, title: str) -> None:
         markup=False,
     )
     table = Table(title="What drives the failures (ranked by |corr(deviation, failure)|)")
-    for col in ("field", "nominal", "spread", "relative", "distribution", "sensitivity", "fail % low third", "fail % high third"):
-        table.add_column(col, justify="left" if col in ("field", "distribution") else "right")
+    for col in ("field", "nominal", "spread", "unit", "relative [%]", "distribution", "sensitivity", "fail [%] low third",
+                "fail [%] high third"):
+        table.add_column(col.replace("[", "\\["), justify="left" if col in ("field", "unit", "distribution") else "right")
     pct = lambda v: "-" if v is None else f"{100 * v:.4g}"  # noqa: E731
     for s in doc["sensitivity"]:
-        table.add_row(s["field"], fmt(s["nominal"]), fmt(s["spread"]), pct(s["relative"]) + (" %" if s["relative"] else ""),
-                      s["distribution"], f"{s['sensitivity']:+.3f}", pct(s["fail_fraction_low"]), pct(s["fail_fraction_high"]))
-    out.print(table)
+        p = PARAMETERS[s["field"]]
+        table.add_row(s["field"], fmt(s["nominal"] * p.scale), fmt(s["spread"] * p.scale), p.unit or "-",
+                      pct(s["relative"]), s["distribution"], f"{s['sensitivity']:+.3f}", pct(s["fail_fraction_low"]),
+                      pct(s["fail_fraction_high"]))
+    show_table(table)

@@ -2,18 +2,36 @@
 
 A quantity ("3000rpm"), a span ("0rpm:1500rpm"), a grid ("-10deg:40deg:1deg"), a map axis
 ("lambda:0.5:1.5"), a tolerance ("mG=2%", "l=0.1mm:uniform") and a speed-profile file.
+
+One rule holds for every option of every command (and every string given to the API): a
+speed or an angle (the dimensions of :data:`swash.model.parameters.UNIT_REQUIRED`) needs its
+unit. People think in rpm and degrees, the model in rad/s and rad, and a bare 3000 or 20 would
+be one or the other by accident: it is refused with the hint ("3000rpm", "20deg") unless the
+SI unit says so on purpose ("3000rad/s", "0.3rad"). A bare 0 is the same in every unit and is
+allowed. Specs keep their bare SI numbers (the file format documents them).
 """
 
 from __future__ import annotations
 
+import difflib
 import itertools
 import math
 from pathlib import Path
 
 from ..errors import InputError, QuantityError
 from ..model import Design
-from ..model.parameters import PARAMETERS, RPM, SWEEPABLE, VARIABLE, unknown
-from .units import grid, parse_span, to_si
+from ..model.parameters import PARAMETERS, RPM, SI_UNITS, SWEEPABLE, UNIT_REQUIRED, VARIABLE, unknown
+from .units import bare, gauge, grid, parse_span, to_si
+
+PEOPLE_UNITS = {dimension: next(p.unit for p in PARAMETERS.values() if p.dimension == dimension)
+                for dimension in UNIT_REQUIRED}
+"""The unit people read for each dimension that needs one in options (the registry's: rpm, deg)."""
+
+
+def did_you_mean(name: object, allowed) -> str:
+    """" (did you mean `theta_bar`?)" for a misspelt name close to one allowed, else ""."""
+    close = difflib.get_close_matches(str(name), [str(a) for a in allowed], n=1, cutoff=0.6)
+    return f" (did you mean `{close[0]}`?)" if close else ""
 
 
 def _named(option: str, parse, *args, **kwargs):
@@ -23,19 +41,37 @@ def _named(option: str, parse, *args, **kwargs):
         raise InputError(f"{option}: {exc}") from None
 
 
-def quantity(option: str, text: str, dimension: str) -> float:
-    """One value with an optional unit."""
-    return _named(option, to_si, text, dimension)
+def _with_unit(option: str, parts: list[str], values, dimension: str, example: str | None = None) -> None:
+    """Refuse a speed or an angle written without its unit (module doc); ``example`` is the unit
+    the hint names instead of the registry's."""
+    if dimension not in UNIT_REQUIRED:
+        return
+    for part, value in zip(parts, values):
+        if bare(part) and value != 0.0:
+            number, unit, si = part.strip(), example or PEOPLE_UNITS[dimension], SI_UNITS[dimension]
+            whole = f" (in {':'.join(parts)!r})" if len(parts) > 1 else ""
+            raise InputError(f"{option}: {number}{whole} has no unit: write {number}{unit}, or {number}{si} if you "
+                             f"mean {si} (a speed or an angle in an option always carries its unit)")
+
+
+def quantity(option: str, text: str, dimension: str, example: str | None = None) -> float:
+    """One value with an optional unit (a speed or an angle with its unit: module doc)."""
+    value = _named(option, to_si, text, dimension)
+    _with_unit(option, [text], [value], dimension, example)
+    return value
 
 
 def span(option: str, text: str, dimension: str) -> tuple[float, float]:
-    """``START:STOP``, each with an optional unit."""
-    return _named(option, parse_span, text, dimension, step=False)
+    """``START:STOP``, each with an optional unit (a speed or an angle with its unit: module doc)."""
+    values = _named(option, parse_span, text, dimension, step=False)
+    _with_unit(option, text.split(":"), values, dimension)
+    return values
 
 
 def values_grid(option: str, text: str, dimension: str) -> list[float]:
     """``START:STOP:STEP`` as its values (STOP included when reached to rounding)."""
     start, stop, step = _named(option, parse_span, text, dimension, step=True)
+    _with_unit(option, text.split(":"), (start, stop, step), dimension)
     return _named(option, grid, start, stop, step)
 
 
@@ -66,13 +102,16 @@ def axis(option: str, text: str):
     if not sep:
         raise InputError(f"{option}: give P:LO:HI, e.g. lambda:0.5:1.5; got {text!r}")
     if name not in SWEEPABLE:
-        raise InputError(f"{option}: {unknown(name, SWEEPABLE)}")
+        raise InputError(f"{option}: {unknown(name, SWEEPABLE)}{did_you_mean(name, SWEEPABLE)}")
     lo, hi = span(option, rest, PARAMETERS[name].dimension)
     return Axis(name, lo, hi)
 
 
-def nominal_value(design: Design, name: str) -> float:
-    return design.lam if name == "lambda" else float(getattr(design, name))
+def nominal_value(design: Design, name: str) -> float | None:
+    """The design's value of parameter ``name`` (SI); None where the design leaves it open (a [gas]
+    table without `crankcase`)."""
+    value = design.lam if name == "lambda" else getattr(design, name, 0.0)
+    return None if value is None else float(value)
 
 
 def variation(text: str, design: Design, distribution: str = "normal"):
@@ -85,15 +124,18 @@ def variation(text: str, design: Design, distribution: str = "normal"):
     if not sep or not name or not rest:
         raise InputError(f"{where}: expected FIELD=SPREAD[:{'|'.join(DISTRIBUTIONS)}], e.g. mG=2% or l=0.1mm")
     if name not in VARIABLE:
-        raise InputError(f"{where}: unknown field {name!r}; allowed: {', '.join(VARIABLE)}")
+        raise InputError(f"{where}: unknown field {name!r}{did_you_mean(name, VARIABLE)}; allowed: {', '.join(VARIABLE)}")
     if not design.provides(PARAMETERS[name].needs):
         raise InputError(f"{where}: {name} varies only in a spec with a [{PARAMETERS[name].needs}] table")
+    nominal = nominal_value(design, name)
+    if nominal is None:
+        raise InputError(f"{where}: the spec gives no {name} to vary about: give `{name}` in its "
+                         f"[{PARAMETERS[name].needs}] table")
     head, colon, tail = rest.rpartition(":")
     if colon:
         if tail.strip() not in DISTRIBUTIONS:
             raise InputError(f"{where}: unknown distribution {tail.strip()!r}; allowed: {', '.join(DISTRIBUTIONS)}")
         rest, distribution = head.strip(), tail.strip()
-    nominal = nominal_value(design, name)
     if rest.endswith("%"):
         try:
             fraction = float(rest[:-1]) / 100.0
@@ -103,6 +145,9 @@ def variation(text: str, design: Design, distribution: str = "normal"):
             raise InputError(f"{where}: a relative spread needs a nonzero nominal {name} (it is 0); "
                              "give an absolute spread with units")
         spread = abs(nominal) * fraction
+    elif gauge(rest):
+        raise InputError(f"{where}: a spread is a difference of pressures: write it in bar or Pa, not as a gauge "
+                         f"pressure; got {rest!r}")
     else:
         spread = quantity(where, rest, PARAMETERS[name].dimension)
     if not (math.isfinite(spread) and spread >= 0.0):

@@ -10,13 +10,15 @@ import re
 import reprlib
 import sys
 import tomllib
+import typing
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from ..errors import SpecError
 from ..model import Design
+from .options import did_you_mean
 from .spec import Spec
 
 STDIN = "-"
@@ -32,6 +34,19 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+def known_keys(path: tuple) -> list[str]:
+    """The keys the spec table at ``path`` allows, as a spec writes them (``lambda``, not ``lam``)."""
+    model: type[BaseModel] = Spec
+    for part in path:
+        field = next((f for name, f in model.model_fields.items() if (f.alias or name) == part), None)
+        tables = [] if field is None else [a for a in typing.get_args(field.annotation) or (field.annotation,)
+                                           if isinstance(a, type) and issubclass(a, BaseModel)]
+        if not tables:
+            return []
+        model = tables[0]
+    return [f.alias or name for name, f in model.model_fields.items()]
+
+
 def _describe(error: dict) -> str:
     loc = ".".join(str(p) for p in error["loc"]) or "(top level)"
     kind, msg = error["type"], error["msg"]
@@ -39,7 +54,8 @@ def _describe(error: dict) -> str:
     if kind == "missing":
         return f"`{loc}` is missing"
     if kind == "extra_forbidden":
-        return f"`{loc}` is not a known key (got {shown}); see `swash schema`"
+        hint = did_you_mean(error["loc"][-1], known_keys(tuple(error["loc"][:-1])))
+        return f"`{loc}` is not a known key (got {shown}){hint}; see `swash schema`"
     if kind == "value_error":
         msg = msg.removeprefix("Value error, ")
     elif kind == "literal_error":
@@ -157,12 +173,37 @@ def _parse(text: str, label: str, suffix: str) -> dict:
     return data
 
 
+def _key_problems(data: Any, where: tuple = ()) -> list[str]:
+    """Keys that are not names: YAML reads `{kappa: 1,13}` as `kappa: 1` and a key 13 (a decimal comma)."""
+    if not isinstance(data, dict):
+        return []
+    out, previous = [], None
+    for key, value in data.items():
+        here = ".".join(map(str, where + (key,)))
+        if isinstance(key, str):
+            out += _key_problems(value, where + (key,))
+        elif isinstance(key, (int, float)) and not isinstance(key, bool) and value is None and previous is not None \
+                and isinstance(data[previous], (int, float)) and not isinstance(data[previous], bool):
+            written = f"{data[previous]},{key}"
+            out.append(f"`{'.'.join(map(str, where + (previous,)))}`: {written} holds a decimal comma (in a YAML "
+                       f"flow mapping {{...}} the comma separates entries, so it reads as {previous}: "
+                       f"{data[previous]} and a key {key}); write decimals with a point")
+        else:
+            out.append(f"`{here}`: a key must be a name such as `kappa`; got {SHOWN.repr(key)}")
+        previous = key if isinstance(key, str) else None
+    return out
+
+
 def spec_from_dict(data: dict, label: str = "spec") -> Spec:
     """Validate a mapping as a spec; raise SpecError with one message per problem."""
+    keys = _key_problems(data)
     try:
         spec = Spec.model_validate(data)
-    except ValidationError as exc:
-        raise SpecError([f"{label}: {_describe(e)}" for e in exc.errors()]) from None
+    except ValidationError as exc:  # keys that are not names are told once, by _key_problems
+        problems = keys + [_describe(e) for e in exc.errors() if e["type"] != "invalid_key"]
+        raise SpecError([f"{label}: {p}" for p in problems]) from None
+    if keys:
+        raise SpecError([f"{label}: {p}" for p in keys])
     spec._source = label
     spec._written = data
     return spec

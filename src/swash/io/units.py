@@ -11,6 +11,9 @@ One parser for every value a user writes. Its rules:
 * Every bare frequency of a rotational speed means revolutions per unit time: "50 Hz",
   "3000 1/min", "3000 min^-1", "3000 rpm" and "3000 rev/min" are all 3000 rpm. A speed
   with an angle in its unit ("100 rad/s", "20 deg/s") is taken as written.
+* Pressures are absolute. A gauge pressure says so: a pressure unit with a ``g`` or ``(g)``
+  ("14 barg", "14 bar(g)", "200 psig") is above one standard atmosphere, 101325 Pa; ``a``
+  or ``(a)`` ("3 bara", "45 psia") says absolute on purpose.
 
 pint is imported only for a unit beyond the most common ones (:data:`FAST_UNITS`), so most
 specs start fast.
@@ -126,7 +129,7 @@ FAST_UNITS = {
     "damping": {"N*m*s/rad": 1.0},
     "moment": {"N*m": 1.0},
     "time": {"s": 1.0, "ms": 1e-3},
-    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2, "psi": 6894.7572931683635},
     "volume": {"m**3": 1.0, "cm**3": 1e-6, "cc": 1e-6, "mm**3": 1e-9},
     "temperature": {"K": 1.0},
 }
@@ -134,6 +137,10 @@ FAST_UNITS = {
 start): the factor to SI of each, as pint has it (a test compares every one with pint)."""
 OFFSET_UNITS = {"temperature": {"degC": 273.15}}
 """Units with an offset to SI: the kelvin of 0 in the unit."""
+ATMOSPHERE = 101325.0
+"""[Pa]: the standard atmosphere a gauge pressure is measured from."""
+PRESSURE_REFERENCES = {"(g)": ATMOSPHERE, "g": ATMOSPHERE, "(a)": 0.0, "a": 0.0}
+"""The marks after a pressure unit: gauge (above one atmosphere) or absolute ("barg", "bar(a)")."""
 
 
 def _fast(text: str, dimension: str) -> float | None:
@@ -145,7 +152,33 @@ def _fast(text: str, dimension: str) -> float | None:
     if factor is not None:
         return float(number) * factor
     offset = OFFSET_UNITS.get(dimension, {}).get(unit)
-    return None if offset is None else float(number) + offset
+    if offset is not None:
+        return float(number) + offset
+    if dimension == "pressure":
+        for mark, reference in PRESSURE_REFERENCES.items():
+            factor = FAST_UNITS["pressure"].get(unit.removesuffix(mark)) if unit.endswith(mark) else None
+            if factor is not None:
+                return float(number) * factor + reference
+    return None
+
+
+def gauge(text: object) -> bool:
+    """True when ``text`` is a gauge pressure ("14 barg", "14 bar(g)"): a value from one atmosphere."""
+    try:
+        match = WITH_UNIT.fullmatch(normalise(text)) if isinstance(text, str) else None
+    except QuantityError:
+        return False
+    unit = "" if match is None else re.sub(r"\s+", "", match["unit"])
+    return any(unit.endswith(mark) and unit.removesuffix(mark) in FAST_UNITS["pressure"]
+               for mark, reference in PRESSURE_REFERENCES.items() if reference)
+
+
+def bare(text: object) -> bool:
+    """True when ``text`` is a number written without a unit ("3000", "-20", "1e3")."""
+    try:
+        return isinstance(text, str) and NUMBER.fullmatch(normalise(text)) is not None
+    except QuantityError:
+        return False
 
 
 def _with_unit(text: str, dimension: str) -> float:

@@ -64,6 +64,7 @@ def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
     try:
         for path, write in outputs.items():
             path = Path(path)
+            _folder_for(path)
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
             os.close(fd)
@@ -81,6 +82,15 @@ def write_outputs(outputs: dict[Path, Callable[[Path], None]]) -> None:
     except BaseException:
         _remove(temps)
         raise
+
+
+def _folder_for(path: Path) -> None:
+    """Refuse a file where a folder of the path must be (``--out`` naming a file), naming it."""
+    for folder in path.parents:
+        if folder.exists() or folder.is_symlink():
+            if not folder.is_dir():
+                raise NotADirectoryError(errno.ENOTDIR, f"{folder} is a file, not a folder", str(path))
+            return
 
 
 def _remove(temps: list[tuple[Path, Path]]) -> None:

@@ -108,6 +108,10 @@ SI_UNITS = {
     "temperature": "K",
 }
 """The SI unit of each dimension, as users may write it."""
+UNIT_REQUIRED = ("angular_speed", "angle")
+"""The dimensions whose values in options must carry a unit: people read rpm and degrees (the
+``unit`` of their parameters), the model rad/s and rad, and a bare 3000 or 20 would be off by a
+factor of 10 or 57 unnoticed. Specs keep bare SI numbers (their documented file format)."""
 
 _P = Parameter
 PARAMETERS: dict[str, Parameter] = {
