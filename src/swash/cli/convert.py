@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..errors import InputError
-from .common import EXIT_FAIL, JsonOpt, err, guarded, load_specs, note, out, show_table, warn
+from .common import EXIT_FAIL, JsonOpt, err, fmt, guarded, load_specs, note, out, show_table, warn
 
 NAME = "convert"
 SUFFIXES = (".toml", ".yaml", ".yml")
@@ -64,7 +64,6 @@ def command(
 
 def show(report, console) -> None:
     """Old and new designs side by side, then what was scaled and why."""
-    from .common import fmt
     from ..model import dimensionless_form
 
     result = report.conversion

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from .common import JsonOpt, SpecArgs, cell, guarded, load_specs, print_json, show_table
+from .common import JsonOpt, SpecArgs, cell, fmt, guarded, load_specs, print_json, show_table
 
 NAME = "dal"
 VERDICT = "θ = 0 (c = k = 0)"
@@ -24,7 +24,6 @@ def command(
 ) -> None:
     """Dimensionless arm length Λδ, Cδ, Kδ, ν (eqs. 12-13) and the stability of θ = 0."""
     from .. import api
-    from .common import fmt
 
     sweep = None
     if lambdas is not None:

@@ -11,7 +11,9 @@ from rich.table import Table
 
 from ..api import defaults
 from ..model.parameters import PARAMETERS, RPM, VARIABLE
-from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, present, save, show_table, targets
+from .common import (
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, fmt, guarded, load_specs, out, present, save, show_table, targets,
+)
 
 NAME = "tolerance"
 FILES = ["tolerance.csv", "tolerance.png"]
@@ -81,7 +83,6 @@ def contents(result):
 
 def show_tolerance(doc: dict, title: str) -> None:
     """The human report: Λδ statistics, failures with their reasons, the sensitivity ranking."""
-    from .common import fmt
 
     e, d = doc["envelope"], doc["dal"]
     def rpm(w):
