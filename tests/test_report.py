@@ -481,7 +481,7 @@ def test_the_ripple_is_the_periodic_orbit_of_swash_periodic(reported):
 def test_without_an_orbit_the_ripple_says_why_and_the_verdict_is_the_checks(tmp_path, monkeypatch):
     from swash import api, load_spec
 
-    module = importlib.import_module("swash.api.report")  # the module (swash.api.report is bound to the function)
+    module = importlib.import_module("swash.api.report_sections")  # where the run-up is made
     monkeypatch.setattr(module, "RUN_UP_MAX_RAMP", 0.05)  # a short run-up: this test is about the ripple only
     spec_file = tmp_path / "low.toml"
     spec_file.write_text(COMPRESSOR.read_text(encoding="utf-8").replace('crankcase = "6.5 bar"', 'crankcase = "5 bar"'),

@@ -20,16 +20,17 @@ FILES = ["tolerance.csv", "tolerance.png"]
 
 
 @contextmanager
-def progress_bar(total: int, title: str):
-    """A progress callback (done, total) drawn on stderr when it is a terminal, else None."""
+def progress_bar():
+    """A progress callback (done, total) drawn on stderr when it is a terminal, else None; the API tells
+    the total (it resolves the number of samples)."""
     if not err.is_terminal:
         yield None
         return
     from rich.progress import Progress
 
     with Progress(console=err, transient=True) as bar:
-        task = bar.add_task(title, total=total)
-        yield lambda done, _total: bar.update(task, completed=done)
+        task = bar.add_task("samples", total=None)
+        yield lambda done, total: bar.update(task, completed=done, total=total, description=f"{total:,} samples")
 
 
 @guarded(NAME)
@@ -68,8 +69,7 @@ def command(
 
     loaded = load_specs(ctx, specs)
     files = targets(out_dir, json_out, loaded, FILES)
-    total = (defaults.MONTE_CARLO_SAMPLES if samples is None else samples) * len(loaded)
-    with progress_bar(total, f"{total:,} samples") as progress:
+    with progress_bar() as progress:
         results = api.tolerance(loaded, vary, samples, seed, omega, theta, distribution, workers, scheduler, progress)
     save(files, results, contents, not no_plot)
     present(files, results, lambda r: show_tolerance(r.as_dict(), r.source.title), json_out, not no_plot)
