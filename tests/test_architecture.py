@@ -80,6 +80,21 @@ def loaded_after(code: str) -> set[str]:
     return set(out.split())
 
 
+def test_the_api_modules_import_each_other_at_their_top():
+    """No import inside a function to dodge a cycle: only the heavy layers (analyses, plots, report) are lazy."""
+    for path in sorted((PACKAGE / "api").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for fn in ast.walk(tree):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for node in ast.walk(fn):
+                    if isinstance(node, ast.ImportFrom) and node.level == 1:
+                        raise AssertionError(f"{path.name}:{node.lineno}: `from .{node.module or ''} import` inside "
+                                             f"{fn.name}()")
+                    if isinstance(node, ast.ImportFrom) and node.level == 2:
+                        assert (node.module or "").split(".")[0] in ("analyses", "plots", "report"), (
+                            f"{path.name}:{node.lineno}: `from ..{node.module or ''} import` inside {fn.name}()")
+
+
 def test_model_core_needs_numpy_alone():
     heavy = loaded_after("import swash.model") & {"scipy", "typer", "rich", "matplotlib", "pydantic", "pint"}
     assert heavy == set()

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .inputs import about, design_of, envelope, listed, needs_spring, source_of
+from .suggest import suggestions
 
 
 def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str | Path | None = None) -> list:
@@ -34,7 +35,5 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
             results[i] = res
     reports = [CheckReport(env, res, None, source_of(s)) for s, env, res in zip(items, envs, results)]
     if suggest:
-        from .suggest import suggestions
-
         reports = suggestions(items, reports, suggest_dir)
     return reports

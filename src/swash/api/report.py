@@ -33,9 +33,11 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .. import __version__
 from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
+from ..io.writers import text_writer, write_outputs
 from ..model.parameters import RPM
 from . import defaults
 from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
@@ -108,7 +110,6 @@ def report(specs, omega=None, theta=None, vary=None, samples: int | None = None,
 
 def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, seed, distribution, date, tell) -> Report:
     """Run the analyses of one spec, section by section, and build its page."""
-    from .. import __version__
     from ..report import Report
     from ..report.build import Inputs, document
 
@@ -144,8 +145,6 @@ def render(inputs, version: str, date: str) -> str:
 
 def _write(out: Path, results: list, date: str, command: str | None) -> None:
     """Every page (and the index of several) whole, or none."""
-    from .. import __version__
-    from ..io.writers import text_writer, write_outputs
     from ..report import INDEX
     from ..report.page import render_index
 

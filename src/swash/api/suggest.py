@@ -4,19 +4,23 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..analyses.check import CheckReport
-from ..analyses.suggest import suggest
 from ..io.spec import Spec
 from ..io.spec_files import design_to_dict, dump_spec
 from ..io.writers import text_writer, write_outputs
 from ..io.paths import output_stems
+
+if TYPE_CHECKING:
+    from ..analyses.check import CheckReport
 
 FIELDS = ("k", "lambda", "theta_bar")
 
 
 def suggestions(items, reports: list[CheckReport], out_dir: str | Path | None) -> list[CheckReport]:
     """Each failing report with its suggestions; written as `DIR/<spec>_<field>.toml` when ``out_dir`` is given."""
+    from ..analyses.suggest import suggest
+
     stems = output_stems([item.source if isinstance(item, Spec) else None for item in items])
     files, out = {}, []
     for item, report, stem in zip(items, reports, stems):
