@@ -117,6 +117,16 @@ def bifurcate_numbers(docs):
     return [f"{s['param'] / BAR:.6g}" for s in r["special_points"]] + [deg(s["theta"], 6) for s in r["special_points"]]
 
 
+def map_numbers(docs):
+    (r,) = docs
+    return [v for c in r["cusps"] for v in (f"{c['x']:.6g}", f"{c['y'] / RPM:.6g}", deg(c["theta"], 6))]
+
+
+def convert_numbers(doc):
+    return [v for d in doc["designs"] for v in (f"{d['l'] * 1e3:.6g}", f"{d['lambda']:.6g}", f"{d['dal']:.8g}",
+                                                f"{d['k']:.6g}", f"{d['C']:.6g}", f"{d['K']:.6g}")]
+
+
 def report_numbers(docs):
     return [f"{r['check']['margin'] / RPM:+.6g}" for r in docs if r["check"]["margin"] is not None]
 
@@ -132,6 +142,8 @@ TABLES = [
     (["bifurcate", COMPRESSOR, "--param", "crankcase", "--range", "3bar:15bar", "--omega", "8000rpm", "--theta",
       "0deg:60deg", "--no-plot"], bifurcate_numbers),
     (["report", DELTA1], report_numbers),
+    (["map", DELTA1, "--x", "lambda:0.5:1.5", "--y", "omega:0rpm:1500rpm", "--grid", "20", "--no-plot"], map_numbers),
+    (["convert", DELTA0, "--to-delta", "1"], convert_numbers),
 ]
 
 
@@ -139,7 +151,8 @@ TABLES = [
 def test_an_80_column_table_shows_every_number_whole(args, numbers, tmp_path, monkeypatch):
     docs = json.loads(run(*args, "--json").stdout)
     monkeypatch.setattr(common.out, "width", 80)
-    shown = run(*args, *(["--out", str(tmp_path)] if args[0] not in ("dal", "check") else [])).stdout
+    files = {"dal": [], "check": [], "convert": ["-o", str(tmp_path / "twin.toml")]}.get(args[0], ["--out", str(tmp_path)])
+    shown = run(*args, *files).stdout
     assert "…" not in shown and max(len(line) for line in shown.splitlines()) <= 80
     expected = numbers(docs)
     assert expected
