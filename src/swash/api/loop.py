@@ -9,7 +9,7 @@ given with ``omega``, else five over the spec's speeds); ``step`` "P:U0:U1" runs
 steady state at U0. P is the valve command (``current`` of an ECV, ``area`` of an orifice), ``omega``,
 ``suction`` (without a suction line) or ``inflow`` (with one). Option strings carry their unit
 ("3000rpm", "0.8A", "0.2mm^2", "60g/s"): a bare number is refused, for a speed in rpm and a current
-in mA look alike to it. Each result says which values were used.
+in mA look alike to it (a bare 0 is 0 in any unit, and allowed). Each result says which values were used.
 """
 
 from __future__ import annotations
@@ -19,12 +19,15 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..io.spec import Spec
+from ..io.units import bare
 from ..model import Design
-from ..analyses.loop.steady import REGISTRY, shown
 from ..model.parameters import PARAMETERS
+from .inputs import about, design_of, envelope, listed, operating_of, operating_speed, source_of, value
+from .notes import noted
 
 if TYPE_CHECKING:
     from ..analyses.loop.result import LoopResult
+# The analyses are imported when a loop is computed: the other commands do not load them.
 
 __all__ = ["loop"]
 
@@ -35,19 +38,14 @@ PLATES = ("dynamic", "quasi-static")
 DEFAULT_SPEEDS = 5
 
 
-def _united(value, option: str, name: str) -> float:
+def _united(x, option: str, name: str) -> float:
     """One value of input ``name``: a number (SI) or a string that carries its unit, in its domain."""
-    from . import _value
+    from ..analyses.loop.steady import REGISTRY
 
-    if isinstance(value, str):
-        try:
-            float(value)
-        except ValueError:
-            pass
-        else:
-            raise InputError(f"{option}: give the unit of {value.strip()!r}, e.g. {EXAMPLES[name]} (a bare number is "
-                             f"ambiguous: rpm or rad/s, A or mA)")
-    v = _value(value, option, PARAMETERS[REGISTRY[name]].dimension)
+    if isinstance(x, str) and bare(x) and float(x) != 0.0:
+        raise InputError(f"{option}: {x.strip()} has no unit: write it with one, e.g. {EXAMPLES[name]} (a bare number "
+                         "in an option is ambiguous: rpm or rad/s, A or mA)")
+    v = value(x, option, PARAMETERS[REGISTRY[name]].dimension, "rpm" if name == "omega" else None)
     problem = PARAMETERS[REGISTRY[name]].problem(v)
     if problem is not None:
         raise InputError(f"{option}: {name} {problem}")
@@ -81,6 +79,7 @@ def _input(d: Design, name: str, option: str) -> str:
 
 
 def _checked_pair(d: Design, name: str, a: float, b: float, option: str) -> None:
+    """Two different values of a swept or stepped input (a suction pressure below Pd)."""
     if a == b:
         raise InputError(f"{option}: the two values of {name} must differ; both are {a:.6g} (SI)")
     if name == "suction" and max(a, b) >= d.discharge:
@@ -98,13 +97,11 @@ def _speeds(value, omega: float | None, item, option: str = "--speeds") -> list[
                 for i, t in enumerate(texts, start=1)]
     if omega is not None:
         return [omega]
-    op = item.operating if isinstance(item, Spec) else None
+    op = operating_of(item)
     if op is not None and op.omega_min is not None and op.omega_max is not None:
         lo, hi = max(op.omega_min, op.omega_max / 10.0), op.omega_max
         return [lo + (hi - lo) * i / (DEFAULT_SPEEDS - 1) for i in range(DEFAULT_SPEEDS)]
-    from . import _operating_speed
-
-    return [_operating_speed(item, None)[0]]
+    return [operating_speed(item, None)[0]]
 
 
 def _notes(item, d: Design) -> list[str]:
@@ -127,12 +124,9 @@ def loop(specs, omega=None, sweep=None, speeds=None, step=None, t_end=None, plat
     (default) or "quasi-static" for the step; ``linearize`` adds the state-space model. Every input is
     checked before any analysis runs.
     """
-    from dataclasses import replace
-
     from ..analyses.loop.result import StepRequest, SweepRequest, loop_analysis
-    from . import _about, _design, _operating_speed, _source, envelope
 
-    items = specs if isinstance(specs, (list, tuple)) else [specs]
+    items = listed(specs)
     w = None if omega is None else _united(omega, "--omega", "omega")
     if sweep is not None and step is not None:
         raise InputError("give --sweep or --step, not both (each writes its own loop.csv and loop.png)")
@@ -145,13 +139,11 @@ def loop(specs, omega=None, sweep=None, speeds=None, step=None, t_end=None, plat
     duration = None if t_end is None else _duration(t_end)
     jobs = []
     for item in items:
-        with _about(item):
-            if not isinstance(item, (Spec, Design)):
-                raise InputError(f"expected a loaded spec or a Design; got {type(item).__name__}")
-            d = _design(item)
+        with about(item):
+            d = design_of(item)
             if not d.has_loop:
                 raise InputError(NEEDS_LOOP)
-            w_used, w_source = _operating_speed(item, w)
+            w_used, w_source = operating_speed(item, w)
             env = envelope(item)
             names = _input_names(d)
             inputs = {names[0]: d.current if d.valve == "ecv" else d.valve_area,
@@ -176,20 +168,18 @@ def loop(specs, omega=None, sweep=None, speeds=None, step=None, t_end=None, plat
     for item, d, w_used, w_source, inputs, window, swept, stepped in jobs:
         sources = {"omega": w_source, "window": env_source(item)}
         result = loop_analysis(d, w_used, inputs, window, sweep=swept, step=stepped, linearize=linearize,
-                               source=_source(item), notes=_notes(item, d), sources=sources)
-        out.append(replace(result))
+                               source=source_of(item), sources=sources)
+        out.append(noted(result, *_notes(item, d), *result.notes))
     return out
 
 
 def env_source(item) -> str:
-    op = item.operating if isinstance(item, Spec) else None
+    op = operating_of(item)
     return "spec" if op is not None and (op.theta_min is not None or op.theta_max is not None) else "default"
 
 
-def _duration(value) -> float:
-    from . import _value
-
-    t = _value(value, "--t-end", "time")
+def _duration(x) -> float:
+    t = value(x, "--t-end", "time")
     if not (t is not None and math.isfinite(t) and 0.0 < t <= 1e5):
-        raise InputError(f"--t-end must be a positive duration up to 1e5 s, e.g. 60s; got {value!r}")
+        raise InputError(f"--t-end must be a positive duration up to 1e5 s, e.g. 60s; got {x!r}")
     return t

@@ -11,7 +11,9 @@ import typer
 from rich.table import Table
 
 from ..model.parameters import RPM
-from .common import EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, warn
+from .common import (
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, out, present, save, say, targets,
+)
 
 NAME = "loop"
 FILES = ["loop.csv", "loop.png"]
@@ -53,7 +55,6 @@ def command(
     """The crankcase loop: steady state, control characteristic (--sweep), step response (--step), linear model
     (--linearize); exit 0 when the loop is stable, 1 when it is unstable or has no steady state (for CI)."""
     from ..api.loop import loop
-    from .common import targets
 
     loaded = load_specs(ctx, specs)
     results = loop(loaded, omega, sweep, speeds, step, t_end, plate, linearize)
@@ -62,9 +63,7 @@ def command(
         if r.linear is None:  # no steady state to linearise about
             for name in LINEAR_FILES:
                 target.pop(name, None)
-    for r in results:
-        for note in r.notes:
-            warn(f"note: {r.source.title}: {note}")
+    notes(results)
     save(files, results, contents, not no_plot)
     present(files, results, show, json_out, not no_plot)
     if not all(r.stable for r in results):

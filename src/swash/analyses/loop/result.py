@@ -48,7 +48,7 @@ class LoopResult:
     window: tuple[float, float]
     states: list[LoopState]
     message: str
-    notes: list[str] = field(default_factory=list)
+    notes: tuple[str, ...] = ()
     sources: dict = field(default_factory=dict)
     sweep: LoopSweep | None = None
     step: StepResponse | None = None
@@ -218,4 +218,4 @@ def loop_analysis(design: Design, omega: float, inputs: dict, window: tuple[floa
     if linearize and choose(states) is not None:
         lin = linear_model(system, choose(states))
     return LoopResult(design, source or Source(), omega, dict(system.values) | {"omega": omega}, window, states,
-                      message, notes, dict(sources or {}), swept, stepped, lin, kept[0])
+                      message, tuple(notes), dict(sources or {}), swept, stepped, lin, kept[0])
