@@ -35,13 +35,11 @@ from typing import Any
 
 import numpy as np
 
-from .roots import RootError, illinois
-from .system import derivative_in_inputs, evaluate, input_index
+from .steady_curve import (  # noqa: F401 - SpecialPoint and hopf_test are part of this module's API
+    NEWTON_MAXIT, Curve, SpecialPoint, corner, hopf_test, left_box, locate_all, switched, unit,
+)
+from .system import evaluate
 
-NEWTON_MAXIT = 30
-"""Newton iterations for one steady state from a guess."""
-CORRECTOR_MAXIT = 8
-"""Corrector iterations of one continuation step (a step needing more is halved)."""
 EASY = 3
 """Grow the step after a corrector that needed at most this many iterations."""
 ANGLE_MAX = 0.1
@@ -53,17 +51,6 @@ DS_MAX_FRAC = 0.02
 """Default longest step: this fraction of the unit diagonal of the scaled (state, input) box."""
 DS_MIN_FRAC = 1e-9
 MAX_POINTS = 20_000
-LOCATE_MAXIT = 60
-LOCATE_TOL = 1e-14
-"""Special points: the bracket in arclength (scaled units) shrinks to this."""
-IMAG_TOL = 1e-9
-"""A complex pair at a Hopf point has |Im λ| above this times the spectrum's scale."""
-JUMP_TEST = 1e-3
-"""A located special point whose test function is still above this fraction of its values at the
-bracket's ends is a jump of the test function (at a kink), not a zero."""
-TYPES = ("fold", "hopf")
-KEPT = 8
-"""Evaluations of f and its Jacobians the continuation keeps (the most recent points)."""
 
 
 @dataclass(frozen=True)
@@ -80,17 +67,6 @@ class SteadyState:
     @property
     def stable(self) -> bool:
         return bool(self.converged and np.all(self.eigenvalues.real < 0.0))
-
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """Where the stability of a branch changes: ``type`` fold or hopf, at input ``param``, state ``y``,
-    with the spectrum there (eigenvalues of ∂f/∂y)."""
-
-    type: str
-    param: float
-    y: np.ndarray
-    eigenvalues: np.ndarray
 
 
 @dataclass
@@ -162,110 +138,6 @@ def _state(system, y, row, ok, it, f, message) -> SteadyState:
 
 # -- continuation ---------------------------------------------------------------------------------
 
-class _Curve:
-    """f(y; u) in scaled coordinates z = (y / scale, u / span) for one row and one input."""
-
-    def __init__(self, system, name: str, row: int, scale, span: float, box):
-        self.system, self.name, self.row = system, name, row
-        self.k = input_index(system, name)
-        self.scale = np.asarray(scale, dtype=float)
-        self.span = float(span)
-        self.box = box
-        self.d = len(self.scale)
-        self._seen: dict[tuple, tuple] = {}
-        self._spectra: dict[tuple, np.ndarray] = {}
-        self._switches: dict[tuple, np.ndarray] = {}
-        self._last_unit = np.append(np.zeros(self.d), 1.0)
-
-    def at(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(f, [∂f/∂u_scaled | ∂f/∂p_scaled] (d, d + 1), the unscaled ∂f/∂y) at z (the last few kept:
-        a point is asked for again by its tangent, its tests and the next step's special-point search)."""
-        key = tuple(z.tolist())
-        got = self._seen.get(key)
-        if got is None:
-            y, p = z[:-1] * self.scale, z[-1] * self.span
-            sys_p = self.system.with_inputs(**{self.name: p})
-            f, J = evaluate(sys_p, y, self.row)
-            fu = derivative_in_inputs(sys_p, y, self.row)[:, self.k]
-            got = (f, np.column_stack([J * self.scale, fu * self.span]), J)
-            if len(self._seen) >= KEPT:
-                del self._seen[next(iter(self._seen))]
-            self._seen[key] = got
-        return got
-
-    def tangent(self, z: np.ndarray, prev: np.ndarray) -> np.ndarray:
-        """The unit null vector of the scaled [∂f/∂y | ∂f/∂u], oriented along ``prev``."""
-        _, G, _ = self.at(z)
-        t = np.linalg.solve(np.vstack([G, prev]), self._last_unit)
-        t /= np.linalg.norm(t)
-        return t if float(t @ prev) >= 0.0 else -t
-
-    def correct(self, z_pred: np.ndarray, normal: np.ndarray, offset: float, tol: float,
-                maxit: int = CORRECTOR_MAXIT) -> tuple[np.ndarray, int] | None:
-        """Newton on [f(z); normal·z − offset] = 0 from z_pred: (z, iterations), or None. The converged point
-        keeps the Jacobians of its last iterate (a step below ``tol`` away) for its tangent and spectrum."""
-        z = z_pred.copy()
-        for it in range(1, maxit + 1):
-            got = self.at(z)
-            f, G, _ = got
-            if not np.all(np.isfinite(f)):
-                return None
-            try:
-                dz = np.linalg.solve(np.vstack([G, normal]), -np.append(f, normal @ z - offset))
-            except np.linalg.LinAlgError:
-                return None
-            if not np.all(np.isfinite(dz)):
-                return None
-            z = z + dz
-            if float(np.max(np.abs(dz))) <= tol:
-                self._seen.setdefault(tuple(z.tolist()), got)
-                return z, it
-        return None
-
-    def eigenvalues(self, z: np.ndarray) -> np.ndarray:
-        key = tuple(z.tolist())
-        got = self._spectra.get(key)
-        if got is None:
-            got = np.linalg.eigvals(self.at(z)[2]).astype(complex)
-            if len(self._spectra) >= KEPT:
-                del self._spectra[next(iter(self._spectra))]
-            self._spectra[key] = got
-        return got
-
-    def switches(self, z: np.ndarray) -> np.ndarray:
-        """The system's switch values at z (none without ``switches``)."""
-        if not hasattr(self.system, "switches"):
-            return np.zeros(0)
-        key = tuple(z.tolist())
-        got = self._switches.get(key)
-        if got is None:
-            sys_p = self.system.with_inputs(**{self.name: z[-1] * self.span})
-            y = (z[:-1] * self.scale)[None, :]
-            got = np.asarray(sys_p.switches(np.zeros(1), y, np.array([self.row])), dtype=float)[0]
-            if len(self._switches) >= KEPT:
-                del self._switches[next(iter(self._switches))]
-            self._switches[key] = got
-        return got
-
-    def inside(self, z: np.ndarray) -> bool:
-        if self.box is None:
-            return True
-        y = z[:-1] * self.scale
-        lo, hi = self.box
-        return bool(np.all(y >= lo) and np.all(y <= hi))
-
-
-def hopf_test(eigenvalues: np.ndarray) -> float:
-    """Π_{i<j} (λ_i + λ_j), real: zero where a complex pair is purely imaginary (module doc)."""
-    lam = np.asarray(eigenvalues)
-    d = len(lam)
-    return float(np.real(np.prod([lam[i] + lam[j] for i in range(d) for j in range(i + 1, d)] or [1.0])))
-
-
-def _tests(curve: _Curve, z: np.ndarray, tangent: np.ndarray) -> dict[str, float]:
-    return {"fold": float(tangent[-1]), "hopf": hopf_test(curve.eigenvalues(z))}
-
-
 def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float, float], *,
                  scale: Sequence[float], row: int = 0, tol: float = 1e-11, ds_max: float | None = None,
                  box: tuple | None = None, max_points: int = MAX_POINTS,
@@ -278,7 +150,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
     if not (math.isfinite(p0) and math.isfinite(p1) and p0 != p1):
         raise ValueError(f"the span must be two different finite values; got {span}")
     width = abs(p1 - p0)
-    curve = _Curve(system, name, row, scale, width, box)
+    curve = Curve(system, name, row, scale, width, box)
     first = steady_state(system.with_inputs(**{name: p0}), y0, row=row, scale=scale, tol=tol, box=box)
     if not first.converged:
         return _empty(f"no steady state at the start ({name} = {p0!r}): {first.message}")
@@ -299,13 +171,13 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
         if got is not None:
             z_new, its = got
             t_new = curve.tangent(z_new, t)
-            turned = float(t_new @ t) < math.cos(ANGLE_MAX) and not _switched(curve, z, z_new)
+            turned = float(t_new @ t) < math.cos(ANGLE_MAX) and not switched(curve, z, z_new)
             if float(np.linalg.norm(z_new - (z + ds * t))) > JUMP * ds or turned:
                 got = None
         ended = got is not None and not (lo_p <= z_new[-1] <= hi_p)
         if ended:  # the step passes an end of the input's range: the point on that end
             edge = hi_p if z_new[-1] > hi_p else lo_p
-            end = curve.correct(z + (edge - z[-1]) / (z_new[-1] - z[-1]) * (z_new - z), _unit(curve.d, -1), edge,
+            end = curve.correct(z + (edge - z[-1]) / (z_new[-1] - z[-1]) * (z_new - z), unit(curve.d, -1), edge,
                                 tol, NEWTON_MAXIT)
             got = None if end is None else (end[0], its)
             if got is not None:
@@ -314,7 +186,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
             if ds > 1e-3 * ds_max:  # approach the edge of the states' range with shorter steps
                 ds *= SHRINK
                 continue
-            status, message = 1, _left_box(curve, z_new)
+            status, message = 1, left_box(curve, z_new)
             break
         if got is None:
             ds *= SHRINK
@@ -322,15 +194,15 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
                 status, message = -1, f"stalled at {name} = {float(z[-1] * width)!r} (the step fell below its minimum)"
                 break
             continue
-        corner = _corner(curve, z, t, z_new, tol) if _switched(curve, z, z_new) else None
-        if corner is not None:  # the kink on the way: a point of its own, the tests on either side
-            t_corner = curve.tangent(corner, t)
-            _locate_all(curve, z, t, corner, t_corner, tol, specials, unlocated)
-            points.append(corner)
+        kink = corner(curve, z, t, z_new, tol) if switched(curve, z, z_new) else None
+        if kink is not None:  # the kink on the way: a point of its own, the tests on either side
+            t_corner = curve.tangent(kink, t)
+            locate_all(curve, z, t, kink, t_corner, tol, specials, unlocated)
+            points.append(kink)
             tangents.append(t_corner)
-            eigs.append(curve.eigenvalues(corner))
-            z, t = corner, t_new
-        _locate_all(curve, z, t, z_new, t_new, tol, specials, unlocated)
+            eigs.append(curve.eigenvalues(kink))
+            z, t = kink, t_new
+        locate_all(curve, z, t, z_new, t_new, tol, specials, unlocated)
         points.append(z_new)
         tangents.append(t_new)
         eigs.append(curve.eigenvalues(z_new))
@@ -350,91 +222,3 @@ def _empty(message: str) -> SteadyBranch:
     return SteadyBranch(np.empty(0), np.empty((0, 0)), np.empty((0, 0), dtype=complex), [], -1, message)
 
 
-def _left_box(curve: _Curve, z: np.ndarray) -> str:
-    y = z[:-1] * curve.scale
-    lo, hi = curve.box
-    names = tuple(curve.system.states)
-    for k in range(curve.d):
-        if y[k] <= lo[k] * (1 + 1e-12) or y[k] >= hi[k] * (1 - 1e-12):
-            return (f"the branch leaves the states' range at {names[k]} = {float(y[k])!r} "
-                    f"({curve.name} = {float(z[-1] * curve.span)!r})")
-    return f"the branch leaves the states' range ({curve.name} = {float(z[-1] * curve.span)!r})"
-
-
-def _unit(d: int, k: int) -> np.ndarray:
-    e = np.zeros(d + 1)
-    e[k] = 1.0
-    return e
-
-
-def _switched(curve: _Curve, za: np.ndarray, zb: np.ndarray) -> bool:
-    """Whether some switch of the system changes sign between a and b (a kink of f between them)."""
-    sa, sb = curve.switches(za), curve.switches(zb)
-    return bool(np.any((sa > 0.0) != (sb > 0.0)))
-
-
-def _corner(curve: _Curve, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, tol: float) -> np.ndarray | None:
-    """The point of the curve between a and b where the first switch that changes sign is zero (Illinois
-    in the arclength from a, as :func:`_locate`); None when it cannot be refined."""
-    sa, sb = curve.switches(za), curve.switches(zb)
-    k = int(np.flatnonzero((sa > 0.0) != (sb > 0.0))[0])
-    found: dict[float, np.ndarray] = {}
-
-    def test(s):
-        got = curve.correct(za + s * ta, ta, float(ta @ za) + s, min(tol, 1e-13), NEWTON_MAXIT)
-        if got is None:
-            raise RootError("the corrector failed on the way")
-        found[s] = got[0]
-        return float(curve.switches(got[0])[k])
-
-    try:
-        *_, s = illinois(test, 0.0, float(ta @ (zb - za)), float(sa[k]), float(sb[k]),
-                         done=lambda a, b, _x: abs(b - a) <= LOCATE_TOL, maxit=LOCATE_MAXIT, inside=1e-3)
-    except RootError:
-        return None
-    z = found[s]
-    return z if 0.0 < float(ta @ (z - za)) < float(ta @ (zb - za)) else None
-
-
-def _locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
-    """Locate each special point whose test function changes sign between consecutive points a and b."""
-    ga, gb = _tests(curve, za, ta), _tests(curve, zb, tb)
-    for kind in TYPES:
-        if (ga[kind] > 0) == (gb[kind] > 0) or ga[kind] == 0.0:
-            continue
-        found = _locate(curve, kind, za, ta, zb, ga[kind], gb[kind], tol)
-        if isinstance(found, str):
-            unlocated.append(f"{kind} between {curve.name} = {za[-1] * curve.span:.9g} and "
-                             f"{zb[-1] * curve.span:.9g} not refined: {found}")
-        elif found is not None:
-            specials.append(found)
-
-
-def _locate(curve: _Curve, kind: str, za, ta, zb, ga: float, gb: float, tol: float) -> SpecialPoint | str | None:
-    """Illinois regula falsi (:func:`~swash.numerics.roots.illinois`) in the arclength σ from a: each
-    trial is the corrected point on the hyperplane ta·(z − za) = σ. Returns the point, None (not a
-    point of this kind), or why it failed."""
-    found: dict[float, np.ndarray] = {}
-
-    def test(s):
-        got = curve.correct(za + s * ta, ta, float(ta @ za) + s, min(tol, 1e-13), NEWTON_MAXIT)
-        if got is None:
-            raise RootError("the corrector failed on the way")
-        found[s] = got[0]
-        return _tests(curve, got[0], curve.tangent(got[0], ta))[kind]
-
-    try:
-        *_, s = illinois(test, 0.0, float(ta @ (zb - za)), ga, gb, done=lambda a, b, _x: abs(b - a) <= LOCATE_TOL,
-                         maxit=LOCATE_MAXIT, inside=1e-3)
-    except RootError as exc:
-        return str(exc)
-    z = found[s]
-    eig = curve.eigenvalues(z)
-    if abs(_tests(curve, z, curve.tangent(z, ta))[kind]) > JUMP_TEST * max(abs(ga), abs(gb)):
-        return "the test function jumps there (a kink of the system), it does not cross zero"
-    if kind == "hopf":
-        spread = float(np.max(np.abs(eig))) or 1.0
-        near = np.argsort(np.abs(eig.real))[:2]
-        if not np.all(np.abs(eig[near].imag) > IMAG_TOL * spread):
-            return None  # a neutral saddle (λ, −λ real): no Hopf point
-    return SpecialPoint(kind, float(z[-1] * curve.span), z[:-1] * curve.scale, eig)
