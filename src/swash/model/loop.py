@@ -184,13 +184,17 @@ class LoopSystem:
         """(j, s): values whose sign changes mark kinks of f: θ − θ_nf(Ps) (the no-flow angle) and, for an
         ECV, the two corners of its band, σ and 1 − σ with σ = (P0 − G I − Ps)/ΔP."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
+        lp = self.loop
+        if len(y) == 1:  # one state: in floats
+            ps = float(y[0, 3]) if self.suction_line else self.values["suction"]
+            out = [float(y[0, 0]) - self._row.no_flow_angle(ps)]
+            if lp.valve == "ecv":
+                s = (lp.set_point - lp.set_point_per_ampere * self.command - ps) / lp.band
+                out += [s, 1.0 - s]
+            return np.array([out])
         ps = self.suction_of(y)
-        if len(y) == 1:
-            cols = [y[:, 0] - self._row.no_flow_angle(float(ps[0]))]
-        else:
-            cols = [y[:, 0] - no_flow_angle(self.cycle_at(ps))]
-        if self.loop.valve == "ecv":
-            lp = self.loop
+        cols = [y[:, 0] - no_flow_angle(self.cycle_at(ps))]
+        if lp.valve == "ecv":
             s = (lp.set_point - lp.set_point_per_ampere * self.command - ps) / lp.band
             cols += [s, 1.0 - s]
         return np.stack(cols, axis=1)

@@ -140,12 +140,15 @@ def _state(system, y, row, ok, it, f, message) -> SteadyState:
 
 def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float, float], *,
                  scale: Sequence[float], row: int = 0, tol: float = 1e-11, ds_max: float | None = None,
-                 box: tuple | None = None, max_points: int = MAX_POINTS,
+                 du_max: float | None = None, box: tuple | None = None, max_points: int = MAX_POINTS,
                  callback: Callable[[float, np.ndarray], object] | None = None) -> SteadyBranch:
     """Follow the steady states of one row through input ``name`` from span[0] (start guess ``y0``)
     until the branch leaves [min(span), max(span)] or the state ``box``; folds (where it turns
     back) and Hopf points on the way are located (module doc). ``scale`` (d,) sets the size of each
-    state for steps and tolerances; ``tol`` is the corrector's tolerance in those units."""
+    state for steps and tolerances; ``tol`` is the corrector's tolerance in those units. ``ds_max``
+    is the longest step in the scaled arclength; ``du_max`` (optional) the longest step in the input
+    alone, as a fraction of the span: where the branch is steep in the input a step may then be longer
+    in arclength (up to ``ds_max``) while the input still moves by at most ``du_max``."""
     p0, p1 = (float(v) for v in span)
     if not (math.isfinite(p0) and math.isfinite(p1) and p0 != p1):
         raise ValueError(f"the span must be two different finite values; got {span}")
@@ -212,7 +215,8 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
             status, message = 0, f"reached {name} = {float((hi_p if z_new[-1] >= hi_p else lo_p) * width)!r}"
             break
         z, t = z_new, t_new
-        ds = min(ds * GROW, ds_max) if its <= EASY else ds
+        cap = ds_max if du_max is None else min(ds_max, du_max / max(abs(float(t[-1])), 1e-300))
+        ds = min(ds * GROW, cap) if its <= EASY else min(ds, cap)
     zs = np.array(points)
     eig = np.array(eigs)
     return SteadyBranch(zs[:, -1] * width, zs[:, :-1] * curve.scale, eig, specials, status, message, unlocated)

@@ -55,26 +55,35 @@ class Curve:
         self.span = float(span)
         self.box = box
         self.d = len(self.scale)
-        self._seen: dict[tuple, tuple] = {}
-        self._spectra: dict[tuple, np.ndarray] = {}
-        self._switches: dict[tuple, np.ndarray] = {}
+        self._seen: dict[bytes, tuple] = {}
+        self._spectra: dict[bytes, np.ndarray] = {}
+        self._switches: dict[bytes, np.ndarray] = {}
+        self._hopf: dict[bytes, float] = {}
         self._last_unit = np.append(np.zeros(self.d), 1.0)
+
+    @staticmethod
+    def _kept(table: dict, z: np.ndarray, make):
+        """table[z], made by make() when not kept (the last KEPT points are)."""
+        key = z.tobytes()
+        got = table.get(key)
+        if got is None:
+            got = make()
+            if len(table) >= KEPT:
+                del table[next(iter(table))]
+            table[key] = got
+        return got
 
     def at(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(f, [∂f/∂u_scaled | ∂f/∂p_scaled] (d, d + 1), the unscaled ∂f/∂y) at z (the last few kept:
         a point is asked for again by its tangent, its tests and the next step's special-point search)."""
-        key = tuple(z.tolist())
-        got = self._seen.get(key)
-        if got is None:
-            y, p = z[:-1] * self.scale, z[-1] * self.span
-            sys_p = self.system.with_inputs(**{self.name: p})
-            f, J = evaluate(sys_p, y, self.row)
-            fu = derivative_in_inputs(sys_p, y, self.row)[:, self.k]
-            got = (f, np.column_stack([J * self.scale, fu * self.span]), J)
-            if len(self._seen) >= KEPT:
-                del self._seen[next(iter(self._seen))]
-            self._seen[key] = got
-        return got
+        return self._kept(self._seen, z, lambda: self._evaluate(z))
+
+    def _evaluate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        y, p = z[:-1] * self.scale, z[-1] * self.span
+        sys_p = self.system.with_inputs(**{self.name: p})
+        f, J = evaluate(sys_p, y, self.row)
+        fu = derivative_in_inputs(sys_p, y, self.row)[:, self.k]
+        return f, np.column_stack([J * self.scale, fu * self.span]), J
 
     def tangent(self, z: np.ndarray, prev: np.ndarray) -> np.ndarray:
         """The unit null vector of the scaled [∂f/∂y | ∂f/∂u], oriented along ``prev``."""
@@ -91,44 +100,38 @@ class Curve:
         for it in range(1, maxit + 1):
             got = self.at(z)
             f, G, _ = got
-            if not np.all(np.isfinite(f)):
+            if not np.isfinite(f).all():
                 return None
             try:
                 dz = np.linalg.solve(np.vstack([G, normal]), -np.append(f, normal @ z - offset))
             except np.linalg.LinAlgError:
                 return None
-            if not np.all(np.isfinite(dz)):
+            if not np.isfinite(dz).all():
                 return None
             z = z + dz
-            if float(np.max(np.abs(dz))) <= tol:
-                self._seen.setdefault(tuple(z.tolist()), got)
+            if float(np.abs(dz).max()) <= tol:
+                self._seen.setdefault(z.tobytes(), got)
                 return z, it
         return None
 
     def eigenvalues(self, z: np.ndarray) -> np.ndarray:
-        key = tuple(z.tolist())
-        got = self._spectra.get(key)
-        if got is None:
-            got = np.linalg.eigvals(self.at(z)[2]).astype(complex)
-            if len(self._spectra) >= KEPT:
-                del self._spectra[next(iter(self._spectra))]
-            self._spectra[key] = got
-        return got
+        return self._kept(self._spectra, z, lambda: np.linalg.eigvals(self.at(z)[2]).astype(complex))
+
+    def hopf(self, z: np.ndarray) -> float:
+        """The Hopf test function of the spectrum at z (:func:`hopf_test`)."""
+        return self._kept(self._hopf, z, lambda: hopf_test(self.eigenvalues(z)))
 
     def switches(self, z: np.ndarray) -> np.ndarray:
         """The system's switch values at z (none without ``switches``)."""
         if not hasattr(self.system, "switches"):
             return np.zeros(0)
-        key = tuple(z.tolist())
-        got = self._switches.get(key)
-        if got is None:
+
+        def make():
             sys_p = self.system.with_inputs(**{self.name: z[-1] * self.span})
             y = (z[:-1] * self.scale)[None, :]
-            got = np.asarray(sys_p.switches(np.zeros(1), y, np.array([self.row])), dtype=float)[0]
-            if len(self._switches) >= KEPT:
-                del self._switches[next(iter(self._switches))]
-            self._switches[key] = got
-        return got
+            return np.asarray(sys_p.switches(np.zeros(1), y, np.array([self.row])), dtype=float)[0]
+
+        return self._kept(self._switches, z, make)
 
     def inside(self, z: np.ndarray) -> bool:
         if self.box is None:
@@ -146,7 +149,7 @@ def hopf_test(eigenvalues: np.ndarray) -> float:
 
 
 def indicators(curve: Curve, z: np.ndarray, tangent: np.ndarray) -> dict[str, float]:
-    return {"fold": float(tangent[-1]), "hopf": hopf_test(curve.eigenvalues(z))}
+    return {"fold": float(tangent[-1]), "hopf": curve.hopf(z)}
 
 
 

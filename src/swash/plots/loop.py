@@ -113,9 +113,9 @@ def sweep_figure(r: LoopResult):
         for k, b in enumerate(sp.branches):
             x = b.param * factor
             for xs, ys, stable in _segments(x, b.outputs[:, 3] * CC, b.stable):
-                label = "steady states" if sw.param == "omega" else f"{sp.omega / RPM:.5g} rpm"
+                name = "steady states" if sw.param == "omega" else f"{sp.omega / RPM:.5g} rpm"
                 ax.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.2,
-                        label=label if k == 0 and stable else None)
+                        label=name if k == 0 and stable else None)
             for xs, ys, stable in _segments(x, b.y[:, 2] / BAR, b.stable):
                 ax_p.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.6 if stable else 1.0)
             if b.y.shape[1] > 3:
@@ -150,9 +150,8 @@ def sweep_figure(r: LoopResult):
     for a in (ax, ax_p):
         a.grid(True, alpha=0.3)
         a.set_xlim(min(sw.span) * factor, max(sw.span) * factor)
-    notes = [n for sp in sw.speeds for n in sp.notes]
-    fig.suptitle(f"{plain(r.source.title)}: the loop's characteristic along {sw.param}"
-                 + (f"\n{plain(notes[0])}" if notes else ""), fontsize=10.5)
+    found = f"{len(sw.folds)} fold{'s' * (len(sw.folds) != 1)}, {len(sw.hopf)} Hopf point{'s' * (len(sw.hopf) != 1)}"
+    fig.suptitle(f"{plain(r.source.title)}: the loop's characteristic along {sw.param}\n{found}", fontsize=10.5)
     return fig
 
 

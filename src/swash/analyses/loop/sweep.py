@@ -23,7 +23,10 @@ from ...numerics.steady import SteadyBranch, trace_steady
 from .steady import shown, state_box, state_scale, steady_states
 
 SWEEP_POINTS = 200
-"""The longest continuation step is the input's range over SWEEP_POINTS − 1 (scaled units)."""
+"""A point at least every 1/(SWEEP_POINTS − 1) of the input's range along a branch ..."""
+DS_MAX = 0.05
+"""... and at most this far apart in the scaled arclength where the branch is steep in the input (the
+turning of its tangent, 0.1 rad a step, bounds the steps where it bends)."""
 SWEEP_TOL = 1e-9
 """The corrector's last step in the units of :func:`.steady.state_scale` and the input's range: Newton converges
 quadratically, so a point is far closer than that (special points are located at 1e-13)."""
@@ -137,7 +140,7 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
                 continue
             with np.errstate(all="ignore"):
                 got = trace_steady(system, name, seed.y, (start, stop), scale=scale, box=box, tol=SWEEP_TOL,
-                                   ds_max=1.0 / (SWEEP_POINTS - 1))
+                                   ds_max=DS_MAX, du_max=1.0 / (SWEEP_POINTS - 1))
             if not len(got.param):
                 notes.append(f"no branch from {shown(name, start)}: {got.message}")
                 continue
