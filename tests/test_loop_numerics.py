@@ -68,3 +68,14 @@ def test_without_switches_the_trace_stalls_at_the_first_corner():
     got = trace_steady(Clamped(kinked=False), "u", [0.0, 0.0], (-0.5, 1.5), scale=[1.0, 1.0], ds_max=0.05)
     assert got.status == -1 and "stalled" in got.message
     assert got.param[-1] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_longest_step_in_the_input_alone():
+    got = trace_steady(Clamped(k=4.0), "u", [0.0, 0.0], (-0.5, 1.5), scale=[0.1, 1.0], ds_max=0.5, du_max=0.01)
+    steps = np.diff(got.param) / 2.0  # in fractions of the span
+    off_corner = np.min(np.abs(got.param[:-1, None] - [0.0, 1.0]), axis=1) > 1e-9  # leaving a corner, the
+    assert got.status == 0 and np.all(steps[off_corner] <= 0.01 * (1 + 1e-9))  # step follows the old tangent
+    # on the slope (x = u, steep in the scaled x) a step is longer in arclength than in u alone
+    arc = np.hypot(np.diff(got.y[:, 0]) / 0.1, np.diff(got.param) / 2.0)
+    inside = (got.param[:-1] > 0.05) & (got.param[1:] < 0.95)
+    assert np.max(arc[inside]) > 5 * 0.01

@@ -148,7 +148,8 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
     state for steps and tolerances; ``tol`` is the corrector's tolerance in those units. ``ds_max``
     is the longest step in the scaled arclength; ``du_max`` (optional) the longest step in the input
     alone, as a fraction of the span: where the branch is steep in the input a step may then be longer
-    in arclength (up to ``ds_max``) while the input still moves by at most ``du_max``."""
+    in arclength (up to ``ds_max``) while the input still moves by at most ``du_max`` (as predicted:
+    the step that leaves a corner follows the tangent before it)."""
     p0, p1 = (float(v) for v in span)
     if not (math.isfinite(p0) and math.isfinite(p1) and p0 != p1):
         raise ValueError(f"the span must be two different finite values; got {span}")
@@ -170,6 +171,8 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
     if callback:
         callback(p0, first.y)
     while len(points) < max_points:
+        if du_max is not None:  # the input moves at most du_max a step
+            ds = min(ds, du_max / max(abs(float(t[-1])), 1e-300))
         got = curve.correct(z + ds * t, t, float(t @ (z + ds * t)), tol)
         if got is not None:
             z_new, its = got
@@ -215,8 +218,7 @@ def trace_steady(system: Any, name: str, y0: Sequence[float], span: tuple[float,
             status, message = 0, f"reached {name} = {float((hi_p if z_new[-1] >= hi_p else lo_p) * width)!r}"
             break
         z, t = z_new, t_new
-        cap = ds_max if du_max is None else min(ds_max, du_max / max(abs(float(t[-1])), 1e-300))
-        ds = min(ds * GROW, cap) if its <= EASY else min(ds, cap)
+        ds = min(ds * GROW, ds_max) if its <= EASY else ds
     zs = np.array(points)
     eig = np.array(eigs)
     return SteadyBranch(zs[:, -1] * width, zs[:, :-1] * curve.scale, eig, specials, status, message, unlocated)
