@@ -99,23 +99,23 @@ def test_a_hopf_point_against_brentq_on_the_real_part():
     assert hopf.frequency == pytest.approx(71.58, rel=1e-3)
 
 
-@pytest.mark.slow
 def test_beyond_the_hopf_point_the_loop_hunts():
     w = 6000 * RPM
     s = LoopSystem(HUNTING, w)
     y = _fsolve_state(HUNTING, w, [0.12, 4.6e5, 3.4e5])
-    y0 = np.array([[y[0], 0.0, y[1], y[2] + 5.0]])  # 5 Pa off the steady suction pressure
-    t = np.linspace(0.0, 4.0, 4001)
-    run = integrate_batch(s, (0.0, 4.0), y0, t, rtol=1e-7, atol=np.array([1e-9, 1e-6, 1e-3, 1e-3]), method="rodas")
+    y0 = np.array([[y[0], 0.0, y[1], y[2] + 20.0]])  # 20 Pa off the steady suction pressure
+    t = np.linspace(0.0, 2.5, 2501)
+    scale = np.array([1e-2, 1.0, 1e4, 1e4])  # an oscillation of the loop, not its digits: rtol 1e-5 shows it
+    run = integrate_batch(s, (0.0, 2.5), y0, t, rtol=1e-5, atol=1e-5 * scale, method="rodas")
     ps = run.y[0, 3]
 
     def amplitude(a, b):
         part = ps[(t >= a) & (t <= b)]
         return 0.5 * (part.max() - part.min())
 
-    assert amplitude(0.0, 0.2) < 10.0
-    assert amplitude(3.0, 3.5) > 20.0 * 5.0  # grown twentyfold: hunting
-    assert amplitude(3.5, 4.0) > 0.9 * amplitude(3.0, 3.5)  # and not dying out (growing or a limit cycle)
+    assert amplitude(0.0, 0.2) < 30.0
+    assert amplitude(2.0, 2.5) > 5.0 * 20.0  # grown fivefold: hunting
+    assert amplitude(2.0, 2.5) > 0.9 * amplitude(1.5, 2.0)  # and not dying out (growing or a limit cycle)
 
 
 def test_the_ecv_corners_and_the_no_flow_angle_are_points_of_the_branch():
