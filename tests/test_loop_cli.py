@@ -128,8 +128,10 @@ def test_a_bad_spec_exits_2_naming_the_field(tmp_path, change, message):
 
 
 BAD_OPTIONS = [
-    (["--omega", "3000"], "--omega: 3000 has no unit: write it with one, e.g. 3000rpm"),
-    (["--sweep", "current:0.5:1.2A"], "--sweep (LO): 0.5 has no unit: write it with one, e.g. 0.8A"),
+    (["--omega", "3000"], "--omega: 3000 has no unit: write 3000rpm"),
+    (["--sweep", "current:0.5:1.2A"], "--sweep (LO): 0.5 has no unit: write 0.5A"),
+    (["--sweep", "omega:1000rpm:3000"], "--sweep (HI): 3000 has no unit: write 3000rpm"),
+    (["--step", "current:0.5A:0.6"], "--step (U1): 0.6 has no unit: write 0.6A"),
     (["--sweep", "area:0mm^2:1mm^2"], "--sweep: 'area' is no input of this loop (ecv valve"),
     (["--sweep", "current:0A"], "--sweep must be P:LO:HI"),
     (["--sweep", "current:0A:200A"], "--sweep (HI): current must be"),

@@ -27,6 +27,7 @@ from support import CONFIGS
 APP = make_app()
 DELTA0 = str(CONFIGS / "table1_delta0.toml")
 COMPRESSOR = str(CONFIGS / "compressor.toml")
+LOOP = str(CONFIGS / "compressor_loop.toml")
 RPM = math.pi / 30.0
 
 # (command, spec, arguments with {x} where the bare number goes, the unit the hint names)
@@ -61,6 +62,8 @@ SPEEDS_AND_ANGLES = [
     ("report", DELTA0, ["--omega", "0rpm:{x}"], "rpm"),
     ("report", DELTA0, ["--theta", "{x}:10deg"], "deg"),
     ("report", DELTA0, ["--vary", "theta_bar={x}"], "deg"),
+    ("loop", LOOP, ["--omega", "{x}"], "rpm"),
+    ("loop", LOOP, ["--sweep", "current:0A:1A", "--speeds", "1500rpm,{x}"], "rpm"),
 ]
 OTHER = {
     "dal": {"--lambda", "--json"}, "convert": {"--to-delta", "--target-dal", "-o", "--json"},
@@ -72,6 +75,7 @@ OTHER = {
     "cycle": {"--crankcase", "--out", "--no-plot", "--json"}, "control": {"--out", "--no-plot", "--json"},
     "periodic": {"--crankcase", "--out", "--no-plot", "--json"},
     "report": {"--samples", "--seed", "--out", "--json"}, "schema": {"--json"},
+    "loop": {"--sweep", "--step", "--t-end", "--plate", "--linearize", "--out", "--no-plot", "--json"},
 }
 """The options that take no speed and no angle (a time, a pressure, a count, a path...)."""
 

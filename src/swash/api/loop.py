@@ -9,7 +9,8 @@ given with ``omega``, else five over the spec's speeds); ``step`` "P:U0:U1" runs
 steady state at U0. P is the valve command (``current`` of an ECV, ``area`` of an orifice), ``omega``,
 ``suction`` (without a suction line) or ``inflow`` (with one). Option strings carry their unit
 ("3000rpm", "0.8A", "0.2mm^2", "60g/s"): a bare number is refused, for a speed in rpm and a current
-in mA look alike to it (a bare 0 is 0 in any unit, and allowed). Each result says which values were used.
+in mA look alike to it (a bare 0 is 0 in any unit, and allowed; a bare pressure is read in Pa, as in
+every option). Each result says which values were used.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..io.spec import Spec
-from ..io.units import bare
+from ..io.units import bare, to_si
 from ..model import Design
 from ..model.parameters import PARAMETERS
 from .inputs import about, design_of, envelope, listed, operating_of, operating_speed, source_of, value
@@ -33,19 +34,23 @@ __all__ = ["loop"]
 
 NEEDS_LOOP = ("`swash loop` needs the crankcase loop: a [crankcase] table (volume, temperature, viscosity, piston "
               "gap, seal length, bleed) and a [valve] table beside [gas] and the pistons' bore; this spec has none")
-EXAMPLES = {"current": "0.8A", "area": "0.2mm^2", "omega": "3000rpm", "suction": "3bar", "inflow": "60g/s"}
+UNITS = {"current": "A", "area": "mm^2", "inflow": "g/s"}
+"""The unit the hint names for a bare current, area or mass flow."""
 PLATES = ("dynamic", "quasi-static")
 DEFAULT_SPEEDS = 5
 
 
 def _united(x, option: str, name: str) -> float:
-    """One value of input ``name``: a number (SI) or a string that carries its unit, in its domain."""
+    """One value of input ``name``: a number (SI) or a string that carries its unit, in its domain. A speed
+    follows the rule of every option (:mod:`swash.io.options`); a current, an area or a mass flow, bare in
+    no unit people use, needs its unit too (a bare 0 is 0 in any unit)."""
     from ..analyses.loop.steady import REGISTRY
 
-    if isinstance(x, str) and bare(x) and float(x) != 0.0:
-        raise InputError(f"{option}: {x.strip()} has no unit: write it with one, e.g. {EXAMPLES[name]} (a bare number "
-                         "in an option is ambiguous: rpm or rad/s, A or mA)")
-    v = value(x, option, PARAMETERS[REGISTRY[name]].dimension, "rpm" if name == "omega" else None)
+    if isinstance(x, str) and name in UNITS and bare(x) and to_si(x, "dimensionless") != 0.0:
+        text = x.strip()
+        raise InputError(f"{option}: {text} has no unit: write {text}{UNITS[name]} (a current, an area or a mass flow "
+                         "in an option carries its unit)")
+    v = value(x, option, PARAMETERS[REGISTRY[name]].dimension)
     problem = PARAMETERS[REGISTRY[name]].problem(v)
     if problem is not None:
         raise InputError(f"{option}: {name} {problem}")
