@@ -18,8 +18,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from support import CONFIGS
 
-from swash.analyses.periodic import Plate, periodic_at, periodic_sweep
+from swash.analyses.periodic import SWEEP_TOL, Plate, periodic_at, periodic_sweep
 from swash.api import _design, load_spec, simulate
+from swash.numerics.periodic import TOL as SHOOTING_TOL
 from swash.numerics.periodic import PeriodicProblem, periodic_orbit
 
 RPM = math.pi / 30.0
@@ -124,31 +125,80 @@ class Notes:
         f = [self.averaged_moment(th + s * h, w, crankcase) for s in (-2, -1, 1, 2)]
         return (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h)
 
-    def rhs(self, w, crankcase):
-        """y' of eq. 10 with the cycle's Fθ(φ = ω t, θ): M2 θ'' = Fθ − c θ' − k(θ − θ̄) + M − 6 MP tanθ θ'² − ω²(H − δJ3) sinθ."""
+    def rhs(self, w, crankcase, held=None):
+        """y' of eq. 10 with the cycle's Fθ(φ = ω t, θ): M2 θ'' = Fθ − c θ' − k(θ − θ̄) + M − 6 MP tanθ θ'² − ω²(H − δJ3) sinθ.
+        ``held`` = (expanding, opened): Fθ with the valves held in those states (held_load)."""
         d = self.d
 
         def f(t, y):
             th, v = y
-            F = float(self.load(w * t, th, crankcase)[0])
+            F = float(self.load(w * t, th, crankcase)[0] if held is None else self.held_load(w * t, th, crankcase, *held))
             acc = (F - d.c * v - d.k * (th - d.theta_bar) + d.moment - 6.0 * self.MP(th) * math.tan(th) * v * v
                    - self.centrifugal(th, w)) / self.M2(th)
             return [v, acc]
 
         return f
 
+    def valve_volumes(self, th):
+        """(V0, stroke, V1, V4, V2): clearance, stroke, volume at BDC, and where suction and discharge open."""
+        d = self.d
+        V0, kap, Ps, Pd = d.clearance, d.kappa, d.suction, d.discharge
+        stroke = self.a * d.r * math.tan(th)
+        V1 = V0 + 2.0 * stroke
+        p_b = max(Ps, Pd * (V0 / V1) ** kap)
+        return V0, stroke, V1, V0 * (Pd / Ps) ** (1.0 / kap), V1 * (p_b / Pd) ** (1.0 / kap)
+
+    def valve_gap(self, phi, th, i, expanding):
+        """How far cylinder i is past its valve's opening: V − V4 while expanding, V2(θ) − V compressing (≥ 0: open)."""
+        V0, stroke, _, V4, V2 = self.valve_volumes(th)
+        V = V0 + stroke * (1.0 - math.cos(phi - self.alpha[i] + math.pi / 2))
+        return V - V4 if expanding else V2 - V
+
+    def held_load(self, phi, th, crankcase, expanding, opened):
+        """Fθ with each cylinder's valve state held: the polytrope (Pd (V0/V)^κ expanding, p_b (V1/V)^κ compressing)
+        while closed, Ps or Pd once open. The smooth continuation of each branch past its valve's opening."""
+        d = self.d
+        V0, stroke, V1, _, _ = self.valve_volumes(th)
+        x = phi - self.alpha + np.pi / 2
+        V = V0 + stroke * (1.0 - np.cos(x))
+        p_b = max(d.suction, d.discharge * (V0 / V1) ** d.kappa)
+        closed = np.where(expanding, d.discharge * (V0 / V) ** d.kappa, p_b * (V1 / V) ** d.kappa)
+        p = np.where(opened, np.where(expanding, d.suction, d.discharge), closed)
+        return self.a * d.r / math.cos(th) ** 2 * np.sum((p - crankcase) * (1.0 - np.cos(x)))
+
     def trace_J(self, th, v):
         """tr J = ∂θ''/∂θ' = −(c + 12 MP(θ) tanθ θ')/M2(θ)."""
         return -(self.d.c + 12.0 * self.MP(th) * np.tan(th) * v) / self.M2(th)
 
     def period_map(self, y0, w, crankcase, rtol=1e-12):
-        """y(T) from y0 by solve_ivp, each piece between dead centres on its own (no step straddles one)."""
+        """y(T) from y0 by solve_ivp on the smooth pieces of eq. 10: cut at the dead centres and at each valve's
+        opening (a terminal event of its valve_gap, moving with θ); on each piece the valves are held, so no
+        step's stages see a kink."""
         T = 2.0 * math.pi / (self.d.n * w)
         cuts = np.union1d([0.0, T], dead_centres(self.d.n, w))
-        f, y = self.rhs(w, crankcase), np.array(y0, float)
+        y = np.array(y0, float)
         for a, b in itertools.pairwise(cuts):
-            y = solve_ivp(f, (a, b), y, method="DOP853", rtol=rtol, atol=1e-14).y[:, -1]
+            expanding = np.mod(w * (a + b) / 2 - self.alpha + np.pi / 2, 2.0 * np.pi) < np.pi
+            opened = np.array([self.valve_gap(w * a, y[0], i, e) >= 0 for i, e in enumerate(expanding)])
+            t = a
+            while True:
+                closed = np.flatnonzero(~opened)
+                events = [self._opening(w, i, expanding[i]) for i in closed]
+                sol = solve_ivp(self.rhs(w, crankcase, (expanding, opened.copy())), (t, b), y, method="DOP853",
+                                rtol=rtol, atol=1e-14, events=events)
+                assert sol.success, sol.message
+                t, y = sol.t[-1], sol.y[:, -1]
+                if sol.status == 0:
+                    break
+                opened[[i for i, hit in zip(closed, sol.t_events) if hit.size]] = True
         return y
+
+    def _opening(self, w, i, expanding):
+        def event(t, y):
+            return self.valve_gap(w * t, y[0], i, expanding)
+
+        event.terminal, event.direction = True, 1.0
+        return event
 
 
 def dead_centres(n, omega):
@@ -202,19 +252,61 @@ def test_liouville_with_the_trace_integrated_along_the_orbit(compressor, orbits,
     assert point.max_abs_multiplier == pytest.approx(math.exp(-d.c * T / (2 * notes.M2(point.theta_mean))), rel=1e-4)
 
 
+ORACLE_RTOL = 1e-13  # the notes' period map for multipliers by differences (scipy's floor is 100 eps ≈ 2.2e-14)
+
+
+def oracle_multipliers(notes, y0, w, crankcase, h):
+    """Eigenvalues λ of the monodromy M by central differences of the notes' period map at the scaled steps h
+    and 2h (θ by h, θ' by h n ω), with a bound on the error of λ_h that follows from the method:
+
+    - truncation: λ_h = λ + C h² + …, so λ_2h − λ_h ≈ 3 C h²; the bound takes |λ_h − λ_2h|, three times the
+      Richardson estimate of λ_h's error;
+    - integration noise: each period map is off by ε ≤ ORACLE_RTOL |y| in scaled units (checked here against one
+      at 2.5e-14), so each entry of the scaled M by at most ε/h, ‖ΔM‖₂ by 2ε/h, and λ by s_λ 2ε/h to first order,
+      s_λ = ‖u‖‖v‖/|u*v| the eigenvalue's condition number (u, v its left and right eigenvectors).
+
+    Returns (λ_h sorted, the bound for each, the scaled M at h)."""
+    scale = np.array([1.0, notes.d.n * w])
+
+    def period_map(y, rtol=ORACLE_RTOL):
+        return notes.period_map(y, w, crankcase, rtol) / scale
+
+    def eig(step):
+        Ms = np.column_stack([(period_map(y0 + step * s * e) - period_map(y0 - step * s * e)) / (2 * step)
+                              for s, e in zip(scale, np.eye(2))])
+        lam, right = np.linalg.eig(Ms)
+        order = np.lexsort((lam.imag, lam.real))  # as np.sort_complex
+        return lam[order], right[:, order], Ms
+
+    lam, right, Ms = eig(h)
+    lam2, _, _ = eig(2 * h)
+    end, exact = period_map(y0), period_map(y0, 2.5e-14)
+    eps = ORACLE_RTOL * np.max(np.abs(exact))
+    assert np.max(np.abs(end - exact)) <= eps, (end - exact, eps)
+    left = np.linalg.inv(right).conj().T  # columns: left eigenvectors with u*v = 1
+    s_lam = np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=0)
+    return lam, np.abs(lam - lam2) + s_lam * 2 * eps / h, Ms
+
+
+def assert_closes(notes, y0, w, crankcase, tol, monodromy):
+    """The notes' y(T) = y0 to what the method allows: the reported start is within tol (1 + |y0|) of the orbit's
+    (the shooting's own convergence test), so y(T) − y0 within (1 + ‖M‖) of that (M scaled), plus the map's
+    own error ORACLE_RTOL |y| (scaled units: θ, θ'/n ω)."""
+    scale = np.array([1.0, notes.d.n * w])
+    off = np.abs(notes.period_map(y0, w, crankcase, ORACLE_RTOL) - y0) / scale
+    bound = (1 + np.linalg.norm(monodromy, 2)) * tol * (1 + np.abs(y0)) / scale + ORACLE_RTOL * np.max(np.abs(y0 / scale))
+    assert np.all(off <= bound), (off, bound)
+
+
 @pytest.mark.parametrize("rpm", [600, 3000])
 def test_the_orbit_is_periodic_for_solve_ivp_on_the_notes_equation(compressor, orbits, rpm):
-    """y(T) = y0 by solve_ivp on eq. 10 and the ideal cycle written out here; M by central differences of it."""
+    """y(T) = y0 by solve_ivp on eq. 10 and the ideal cycle written out here; the multipliers by differences of it."""
     w, point, notes = rpm * RPM, orbits[rpm].orbit, Notes(compressor)
     y0 = np.array([point.theta0, point.theta_dot0])
-    scale = np.array([1.0, compressor.n * w])  # θ' ~ n ω θ
-    end = notes.period_map(y0, w, compressor.crankcase)
-    assert np.all(np.abs(end - y0) / scale < 1e-11), end - y0
-    h = 1e-6 * scale
-    M = np.column_stack([(notes.period_map(y0 + h[j] * e, w, compressor.crankcase)
-                          - notes.period_map(y0 - h[j] * e, w, compressor.crankcase)) / (2 * h[j])
-                         for j, e in enumerate(np.eye(2))])
-    assert np.sort_complex(np.linalg.eigvals(M)) == pytest.approx(np.sort_complex(point.multipliers), rel=0, abs=1e-8)
+    # h = 2e-5 balances the two parts of the bound (C h² against s_λ ε/h, C ≈ 1.2 here)
+    lam, bound, M = oracle_multipliers(notes, y0, w, compressor.crankcase, 2e-5)
+    assert np.all(np.abs(lam - np.sort_complex(point.multipliers)) <= bound), (lam, point.multipliers, bound)
+    assert_closes(notes, y0, w, compressor.crankcase, SHOOTING_TOL, M)
 
 
 # -- 2. no pressure difference: a constant forcing ----------------------------------------------------
@@ -445,15 +537,12 @@ def test_period_doubling_where_n_omega_is_twice_the_natural_frequency(doubling):
     assert abs(pd.frequency_ratio - upper) < 0.03 < upper - 2 - 0.03  # on the edge, well off 2 itself
     stable = [p.stable for p in res.sweep.points]
     assert stable == [p.omega > pd.omega for p in res.sweep.points]  # unstable inside the tongue
-    # the notes' own period map at the located orbit: periodic, with a multiplier −1
-    notes, w = Notes(d), pd.omega
-    scale = np.array([1.0, d.n * w])
+    # the notes' own period map at the located orbit: periodic, with the multipliers reported (one −1)
     y0 = np.array([pd.theta0, pd.theta_dot0])
-    assert np.all(np.abs(notes.period_map(y0, w, d.crankcase) - y0) / scale < 1e-11)
-    h = 1e-6 * scale
-    M = np.column_stack([(notes.period_map(y0 + h[j] * e, w, d.crankcase)
-                          - notes.period_map(y0 - h[j] * e, w, d.crankcase)) / (2 * h[j]) for j, e in enumerate(np.eye(2))])
-    assert np.min(np.abs(np.linalg.eigvals(M) + 1)) < 1e-6
+    # a smaller h than at the compressor's orbits: the h² term is some 400 times larger at the doubling
+    lam, bound, M = oracle_multipliers(Notes(d), y0, pd.omega, d.crankcase, 3e-6)
+    assert np.all(np.abs(lam - np.sort_complex(pd.multipliers)) <= bound), (lam, pd.multipliers, bound)
+    assert_closes(Notes(d), y0, pd.omega, d.crankcase, SWEEP_TOL, M)
 
 
 def doubled(problem):
