@@ -117,11 +117,12 @@ class StopEvents:
                 rest = (b.y[:, 0] == stop) & (b.y[:, 1] == 0) & (side * b.f[:, 1] < 0)
                 self.stick(every[rest & ~over], side)
 
-    def locate(self, idx, Fq, q_old, interpolate):
+    def locate(self, idx, Fq, q_old, interpolate, near=None):
         """Steps that cross a stop or the limit: their positions in idx and x in (0, 1].
 
         Fq are the dense-output coefficients of q over the steps of rows idx, which start
-        from q_old; x locates the first crossing in each.
+        from q_old; x locates the first crossing in each. ``near`` (bool, like idx) marks
+        the rows to search (default: every row with events).
         """
 
         def gap(rows):
@@ -130,14 +131,35 @@ class StopEvents:
             F_rows, q_rows = Fq[:, rows, None], q_old[rows, None]
             return lambda x: np.minimum.reduce(_gaps(interpolate(F_rows, q_rows, x), *bounds))
 
-        rows = np.flatnonzero(self.has_events[idx])
+        rows = np.flatnonzero(self.has_events[idx] if near is None else near)
         if rows.size == 0:
             return rows, np.empty(0)
         x = _nodes(np.zeros(rows.size), np.ones(rows.size))
         v = gap(rows)(x)
         hit = (v < 0).any(axis=1)
+        if not hit.any():
+            return rows[hit], np.empty(0)
         left, right = _narrow(x[hit], v[hit], 0.0)
         return rows[hit], _refine(gap(rows[hit]), left, right)
+
+    def may_cross(self, idx, h, y, f, y_new, f_new):
+        """Rows idx whose accepted step (length h, from state y and derivative f to y_new, f_new)
+        may cross a stop or the limit: those with events whose q comes within the reach of
+        the step of one, from either end. The reach over a step, h |q'| + h² max |q''| from
+        the derivatives at its ends, is twice Taylor's h²|q''|/2, so only a step whose q''
+        inside exceeds twice its value at both ends could cross unseen. Without a component 1
+        that is q' (d != 2) every row with events may cross."""
+        rows = self.has_events[idx]
+        if y.shape[1] != 2 or not rows.any():
+            return rows
+        bounds = self.lo[idx], self.hi[idx], self.limit_lo[idx], self.limit_hi[idx]
+        curve = h * h * np.maximum(np.abs(f[:, 1]), np.abs(f_new[:, 1]))
+        with np.errstate(invalid="ignore"):
+            reach_old = h * np.abs(f[:, 0]) + curve
+            reach_new = h * np.abs(f_new[:, 0]) + curve
+            far = ((np.minimum.reduce(_gaps(y[:, 0], *bounds)) > reach_old)
+                   & (np.minimum.reduce(_gaps(y_new[:, 0], *bounds)) > reach_new))
+        return rows & ~far
 
     def handle(self, idx, t, y):
         """Apply the crossings located at times t (states y) of rows idx."""

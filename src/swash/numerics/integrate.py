@@ -218,23 +218,27 @@ class _Batch:
         self.nsteps[idx] += accept
         self.nrejected[idx] += ~accept
         if accept.any():
-            self._complete_steps(idx[accept], t[accept], y[accept], t_new[accept], y_new[accept],
+            self._complete_steps(idx[accept], t[accept], y[accept], f[accept], t_new[accept], y_new[accept],
                                  f_new[accept], self.method.select(work, accept))
 
-    def _complete_steps(self, idx, t, y, t_new, y_new, f_new, work):
-        """Accepted steps from (t, y) to (t_new, y_new): sample, resolve events."""
+    def _complete_steps(self, idx, t, y, f, t_new, y_new, f_new, work):
+        """Accepted steps from (t, y) to (t_new, y_new): sample, resolve events.
+
+        The dense output is built only for steps that pass a sample time or may cross a
+        stop or the limit (:meth:`StopEvents.may_cross`)."""
         self.t[idx], self.y[idx], self.f[idx] = t_new, y_new, f_new
         sampled = np.searchsorted(self.t_eval, t_new, side="right") > self.next_out[idx]
-        dense = sampled | self.events.has_events[idx]
+        near = self.events.may_cross(idx, t_new - t, y, f, y_new, f_new)
+        dense = sampled | near
         if not dense.any():
             return
-        idx, t, y, t_new, y_new = idx[dense], t[dense], y[dense], t_new[dense], y_new[dense]
+        idx, t, y, t_new, y_new, near = idx[dense], t[dense], y[dense], t_new[dense], y_new[dense], near[dense]
         h = t_new - t
         F = self.method.dense(self.call, self.method.select(work, dense), idx, t, y, y_new, h)
         y_old = np.ascontiguousarray(y.T)
         interpolate = self.method.interpolate
 
-        crossed, x = self.events.locate(idx, F[:, 0], y[:, 0], interpolate)
+        crossed, x = self.events.locate(idx, F[:, 0], y[:, 0], interpolate, near)
         t_stop = t_new.copy()
         t_stop[crossed] = np.minimum(t[crossed] + x * h[crossed], t_new[crossed])
 
