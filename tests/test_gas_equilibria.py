@@ -291,14 +291,16 @@ def test_the_bundled_compressor(design):
 
 def test_a_run_up_that_loses_its_branch_tracks_no_angle_outside_the_model(tmp_path):
     """At Pc = 4 bar the gas opens the plate past 89.9° on the way up: the quasi-static equilibrium the
-    summary follows is lost (reported), not chased by Newton out of the gas cycle's range."""
+    summary follows is lost (reported), not chased by Newton out of the gas cycle's range. A 2 s ramp
+    samples the speeds as a slow one does (501 samples either way) in a tenth of the steps, and is the
+    case an unbounded Newton fails on (an overflow in the cycle's polytrope)."""
     import warnings
 
     spec = tmp_path / "open.toml"
     spec.write_text((CONFIGS / "compressor.toml").read_text().replace('crankcase = "6.5 bar"', 'crankcase = "4 bar"'))
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
-        (run,) = api.simulate([load_spec(str(spec))], "600rpm:6000rpm", ramp_time="40s", theta0="35.42deg",
+        (run,) = api.simulate([load_spec(str(spec))], "600rpm:6000rpm", ramp_time="2s", theta0="35.42deg",
                               forcing="averaged", samples=501)
     assert run.summary.status == "model limit" and run.summary.tracked is None
     assert run.summary.branch_lost_speed is not None and run.summary.branch_lost_speed < 600 * math.pi / 30 * 10

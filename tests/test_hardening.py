@@ -204,23 +204,31 @@ def test_a_large_grid_draws_a_summary_and_no_plot_draws_nothing(tmp_path):
 
 
 def test_a_huge_tolerance_study_streams_in_flat_memory():
+    """10^12 samples in blocks of 4096: the tasks are made one at a time (never a list of 2.4e8) and three
+    blocks run in the memory of one (the blocks' size does not change what streaming proves: less is quicker)."""
+    from swash.analyses.tolerance import tolerance
     from swash.analyses.tolerance.runner import _tasks
     from swash.analyses.tolerance.sampling import Plan
+    from swash.io.options import variations
 
-    plan = Plan(table1(), (), None, 10**12, 0, 65_536)
+    block = 4096
+    plan = Plan(table1(), (), None, 10**12, 0, block)
     tasks = _tasks(plan, 1)
-    assert next(tasks) == (0,) and next(tasks) == (1,)  # made one at a time, never a list of 15 million
+    assert next(tasks) == (0,) and next(tasks) == (1,)
 
     class Enough(Exception):
         pass
 
     def stop_after_three_blocks(done, total):
-        if done >= 3 * 65_536:
+        if done >= 3 * block:
             raise Enough
 
+    spec = load_spec(DELTA0)
+    design = spec.to_design()
     tracemalloc.start()
     with pytest.raises(Enough):
-        api.tolerance(load_spec(DELTA0), ["k=5%"], samples=10**12, progress=stop_after_three_blocks)
+        tolerance(design, variations(["k=5%"], design, "normal"), api.envelope(spec), 10**12,
+                  progress=stop_after_three_blocks, block_size=block)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 200e6, peak
