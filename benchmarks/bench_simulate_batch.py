@@ -4,7 +4,7 @@
 initial angles from -10 to 40 degrees, rtol 1e-8, atol 1e-10, sampled on 2,001 points:
 once through `swash.simulation.simulate` (all states advanced together, each with its
 own step size and error control) and once as 1,000 scipy `solve_ivp(method="DOP853")`
-calls on the same equation (`swash.model.acceleration`). Goal: at least 20x faster,
+calls on the same equation (`swash.model.acceleration`). Goal: at least 30x faster,
 with the same answers to 1e-6 rad.
 Run: python benchmarks/bench_simulate_batch.py
 """
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 N, T_END, SAMPLES = 1000, 1.0, 2001
 RTOL, ATOL = 1e-8, 1e-10
 OMEGA = 3000 * math.pi / 30
-GOAL, AGREE = 20.0, 1e-6
+GOAL, AGREE = 30.0, 1e-6
 
 
 def main() -> None:

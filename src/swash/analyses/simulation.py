@@ -231,13 +231,12 @@ def _stop_rows(stops, di):
     return Stops(*(np.array(col, dtype=float) for col in zip(*per)))
 
 
-def _heading(designs, runs, profile) -> np.ndarray:
-    """Where each run is heading: the stable equilibrium at the final speed nearest its start."""
-    from .equilibria import nearest_stable
-
+def _heading(designs, runs, profile, cache: EquilibriumCache) -> np.ndarray:
+    """Where each run is heading: the stable equilibrium at the final speed nearest its start
+    (the roots found once per design and scan window, shared by its runs and their summaries)."""
     out = []
     for i, th in runs:
-        eq = nearest_stable(designs[i], profile.final, th)
+        eq = cache.nearest(i, designs[i], profile.final, th)
         out.append([th if eq is None else eq, 0.0])
     return np.array(out, dtype=float)
 
@@ -277,11 +276,11 @@ def simulate(
     t_eval, ripple_from = output_grid(designs, profile, float(t_end), samples, forcing)
     y0 = np.array([[th, theta_dot0] for _, th in runs], dtype=float)
     stop_rows = _stop_rows(stops, di)
-    res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile), profile, t_eval, rtol, atol,
+    cache = EquilibriumCache(profile, t_eval)
+    res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile, cache), profile, t_eval, rtol, atol,
                                 stop_rows, progress, forcing or "averaged", phi0)
     batch = Run(profile, float(t_end), t_end_source, forcing, float(phi0), ripple_from)
     omega = profile(res.t)
-    cache = EquilibriumCache(profile, res.t)
     impacts_of: dict[int, list] = {}
     for imp in res.impacts:
         impacts_of.setdefault(imp.trajectory, []).append(imp)

@@ -76,8 +76,10 @@ class Eq10Batch:
         return self.w_const if self.w_const is not None else self.profile(t)
 
     def rhs(self, t, y, idx):
-        acc = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, t, y[:, 0]))
-        return np.stack([y[:, 1], acc], axis=1)
+        out = np.empty_like(y)
+        out[:, 0] = y[:, 1]
+        out[:, 1] = acceleration_terms(y[:, 0], y[:, 1], self._speed(t), *self._terms(idx, t, y[:, 0]))
+        return out
 
     def jac(self, t, y, idx):
         d_theta, d_theta_dot, _ = acceleration_jacobian(y[:, 0], y[:, 1], self._speed(t),
