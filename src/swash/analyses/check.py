@@ -129,7 +129,7 @@ def _least_stiffness(b: OperatingBranch, env: Envelope, t_min, t_max, failed, st
     j_end = np.minimum(np.minimum(b.jf, b.jp), b.grid - 1)
     w2 = b.w2_grid
     on_way = (np.arange(b.grid)[None, :] <= j_end[:, None]) & (w2 >= env.omega_min**2) & (w2 <= w_top[:, None] ** 2)
-    grid_stiff = np.where(on_way, w2 * b.G(b.th, 1) + k[:, None], np.inf)
+    grid_stiff = np.where(on_way, w2 * b.G1_grid + k[:, None], np.inf)
     ends = [b.stiffness(env.omega_min, t_min), b.stiffness(w_top, t_top)]
     least = np.nanmin(np.stack([grid_stiff.min(axis=1), *[np.where(np.isnan(e), np.inf, e) for e in ends]]), axis=0)
     trivial_least = np.minimum(env.omega_min**2 * dgs, np.minimum(w_top, env.omega_max) ** 2 * dgs) + k
@@ -179,20 +179,13 @@ def passes(C: Coefficients, env: Envelope) -> np.ndarray:
 def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
     """The envelope check of each design (vectorised; see module doc). Needs k > 0 (callers check)."""
     res = check_arrays(Coefficients.of(designs), env)
-    out = []
-    for i in range(len(designs)):
-        vals = {}
-        for key in CheckResult.__dataclass_fields__:
-            v = res[key][i]
-            if key == "passed":
-                vals[key] = bool(v)
-            elif key in ("reason", "critical_type"):
-                vals[key] = v
-            else:
-                v = float(v)
-                vals[key] = v if math.isfinite(v) else None
-        out.append(CheckResult(**vals))
-    return out
+    columns = []
+    for key in CheckResult.__dataclass_fields__:
+        values = res[key].tolist()  # Python bools, strings (or None) and floats
+        if key not in ("passed", "reason", "critical_type"):
+            values = [v if math.isfinite(v) else None for v in values]
+        columns.append(values)
+    return [CheckResult(*row) for row in zip(*columns)]
 
 
 def failure_words(doc: dict) -> str:

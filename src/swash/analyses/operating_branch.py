@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Coefficients, centrifugal_G
+from ..model import Coefficients, centrifugal_G, centrifugal_G_jet
 from ..numerics.roots import bracketed_roots
 
 GRID = 361
@@ -48,6 +48,11 @@ class Load:
         C = self.C
         return centrifugal_G(t, _col(C.A, t), _col(C.Bd, t), _col(self.P, t), order)
 
+    def G_jet(self, t):
+        """(G, G') from one evaluation of the basis."""
+        C = self.C
+        return centrifugal_G_jet(t, _col(C.A, t), _col(C.Bd, t), _col(self.P, t))
+
     def N(self, t):
         C = self.C
         spring = _col(C.M, t) - _col(C.k, t) * (t - _col(C.theta_bar, t))
@@ -65,7 +70,8 @@ class Load:
 
     def fold_function(self, t):
         """N' G − N G': zero where dω²/dθ = 0, a fold of an equilibrium curve."""
-        return self.N_slope(t) * self.G(t) - self.N(t) * self.G(t, 1)
+        G, G1 = self.G_jet(t)
+        return self.N_slope(t) * G - self.N(t) * G1
 
     def stiffness(self, w, t):
         """f_θ = ω² G'(θ) − N'(θ) on an equilibrium curve."""
@@ -108,7 +114,7 @@ class OperatingBranch(Load):
         """θ_j = θs + d s_j up to the model's limit; the first fold or pole on the way."""
         rows = np.arange(len(self.C))
         th = self.ts[:, None] + self.d[:, None] * (np.linspace(0.0, 1.0, self.grid)[None, :] * self.span[:, None])
-        G = self.G(th)
+        G, self.G1_grid = self.G_jet(th)
         with np.errstate(invalid="ignore", divide="ignore"):
             w2 = self.N(th) / np.where(G == 0.0, np.nan, G)
         w2[:, 0] = 0.0
@@ -119,7 +125,7 @@ class OperatingBranch(Load):
         jf, jp = first_true(stop_fold), first_true(stop_pole)
         self.jf, self.jp = np.where(jf < 0, big, jf), np.where(jp < 0, big, jp)
         self.has_fold = (self.jf < self.jp) & (self.jf < big) & ~self.trivial
-        self.th, self.w2_grid = th, w2
+        self.th, self.w2_grid = th, w2  # and G1_grid, G' on the grid
         jf_c = np.clip(self.jf, 1, self.grid - 2)
         self.fold_t = np.where(self.has_fold, bracketed_roots(self.fold_function, th[rows, jf_c - 1], th[rows, jf_c + 1]), np.nan)
         with np.errstate(invalid="ignore"):

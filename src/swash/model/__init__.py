@@ -15,6 +15,7 @@ _WHERE = {
     "arm_lengths": "conversion",
     "centrifugal_B": "equations",
     "centrifugal_G": "equations",
+    "centrifugal_G_jet": "equations",
     "centrifugal_G_slope": "equations",
     "centrifugal_H": "equations",
     "Coefficients": "coefficients",

@@ -63,11 +63,14 @@ def centrifugal_G(theta, A, Bd, P0, order: int = 0):
 
     Finite wherever tan θ is. Coefficients may be arrays (one design per element).
     """
+    return centrifugal_G_jet(theta, A, Bd, P0, order)[order]
+
+
+def centrifugal_G_jet(theta, A, Bd, P0, order: int = 1) -> tuple:
+    """(G, G', …, G^(order)) of :func:`centrifugal_G` from one evaluation of the basis."""
     if np.isscalar(P0) and P0 == 0.0:
-        g = basis(theta, order, tan=False)[order]
-        return A * g[0] - Bd * g[1]
-    g = basis(theta, order)[order]
-    return A * g[0] - Bd * g[1] - P0 * g[2]
+        return tuple(A * g[0] - Bd * g[1] for g in basis(theta, order, tan=False))
+    return tuple(A * g[0] - Bd * g[1] - P0 * g[2] for g in basis(theta, order))
 
 
 def centrifugal_G_slope(theta, A, Bd, P0):
@@ -98,7 +101,7 @@ def acceleration_jacobian(theta, theta_dot, omega, A, Bd, P0, c, k, theta_bar, M
     and θ'' = −(gyro + f + c θ')/M2, so ∂θ''/∂θ = −[∂gyro/∂θ + ω² G' + k + θ'' ∂M2/∂θ]/M2 with
     ∂(S t)/∂θ = S (4 t² + sec²θ) and ∂M2/∂θ = 12 P0 S t.
     """
-    G, G1 = centrifugal_G(theta, A, Bd, P0), centrifugal_G(theta, A, Bd, P0, order=1)
+    G, G1 = centrifugal_G_jet(theta, A, Bd, P0)
     if np.isscalar(P0) and P0 == 0.0:
         shape = np.broadcast(theta, theta_dot, omega, A).shape
         return (np.broadcast_to(-(omega**2 * G1 + k - dM) / A, shape), np.broadcast_to(-c / A, shape),
@@ -134,8 +137,9 @@ def static_moment(theta, omega, d: Design):
 def moment_and_stiffness(theta, omega, d: Design):
     """(f(θ), f_θ(θ)) of :func:`static_moment` and :func:`stiffness` from one evaluation of the gas moment."""
     A, Bd, P0 = _terms(d)
-    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
-    f_theta = omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
+    G, G1 = centrifugal_G_jet(theta, A, Bd, P0)
+    f = omega**2 * G + d.k * (theta - d.theta_bar) - d.moment
+    f_theta = omega**2 * G1 + d.k
     if not d.has_gas:
         return f, f_theta
     gas = gas_load(theta, d, 1)
