@@ -2,8 +2,8 @@
 
 * :func:`newton_2x2`: Newton on a 2 × 2 system (special points of curves, fold curves);
 * :func:`newton_bracketed`: scalar Newton kept inside a bracket by bisection;
-* :func:`bracketed_roots`: vectorised bracketing (Illinois with bisection), one root per element, for many
-  problems at once.
+* :func:`bracketed_roots`: vectorised bracketing (Illinois, or Newton given slopes, with bisection), one root
+  per element, for many problems at once.
 """
 
 from __future__ import annotations
@@ -82,39 +82,62 @@ def newton_bracketed(f: Callable[[float], float], df: Callable[[float], float], 
 
 
 def bracketed_roots(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
-                    max_steps: int = BRACKET_STEPS) -> np.ndarray:
+                    max_steps: int = BRACKET_STEPS, with_slope: bool = False) -> np.ndarray:
     """Elementwise roots of fn in brackets [lo, hi] with fn(lo), fn(hi) of opposite signs, vectorised.
 
     The Illinois variant of regula falsi (superlinear where fn is smooth), with a bisection
     step wherever the bracket has not halved over the last two steps, so it is never much
     slower than bisection and converges onto a jump of fn as onto a root. Each row stops
     when its bracket is down to a few ulps. Rows without a sign change (or with NaN values)
-    stay where they are (the midpoint is returned); callers mask them.
+    stay where they are (the midpoint is returned); callers mask them. ``with_slope``: fn
+    returns (value, derivative), and the trial point is the Newton step from the end where
+    |fn| is smaller (quadratic at a simple root, where regula falsi may crawl), under the
+    same safeguard.
     """
     lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
     lo, hi = lo.copy(), hi.copy()
+
+    def evaluate(x):
+        out = fn(x)
+        value, slope = out if with_slope else (out, None)
+        value = np.asarray(value, dtype=float) + 0.0 * x
+        return value, None if slope is None else np.asarray(slope, dtype=float) + 0.0 * x
+
     with np.errstate(all="ignore"):
-        f_lo, f_hi = np.asarray(fn(lo), dtype=float) + 0.0 * lo, np.asarray(fn(hi), dtype=float) + 0.0 * lo
+        (f_lo, s_lo), (f_hi, s_hi) = evaluate(lo), evaluate(hi)
         before = np.abs(hi - lo) * 4.0  # the width two steps ago (none yet: no bisection forced)
         last = np.abs(hi - lo) * 4.0
         side = np.zeros(lo.shape)  # +1 when lo moved last, -1 when hi did
         bracketed = np.sign(f_lo) * np.sign(f_hi) < 0.0  # False also for NaN: those rows stay put
+        newton = np.full(lo.shape, np.nan)  # with slopes: the root where the Newton step fell below a few ulps
         for _ in range(max_steps):
             width = np.abs(hi - lo)
             active = bracketed & (width > 4.0 * EPS * np.maximum(np.abs(lo), np.abs(hi))) & (f_hi != 0.0)
+            if with_slope:
+                from_lo = np.abs(f_lo) < np.abs(f_hi)
+                end = np.where(from_lo, lo, hi)
+                trial = end - np.where(from_lo, f_lo / s_lo, f_hi / s_hi)
+                small = active & np.isnan(newton) & (np.abs(trial - end) <= 4.0 * EPS * np.abs(end))
+                newton = np.where(small, trial, newton)
+                active &= np.isnan(newton)
             if not active.any():
                 break
-            secant = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+            if not with_slope:
+                trial = hi - f_hi * (hi - lo) / (f_hi - f_lo)
             mid = 0.5 * (lo + hi)
-            inside = np.isfinite(secant) & (secant > np.minimum(lo, hi)) & (secant < np.maximum(lo, hi))
-            x = np.where(inside & (width <= 0.5 * before), secant, mid)
-            fx = np.asarray(fn(x), dtype=float) + 0.0 * x
+            inside = np.isfinite(trial) & (trial > np.minimum(lo, hi)) & (trial < np.maximum(lo, hi))
+            x = np.where(inside & (width <= 0.5 * before), trial, mid)
+            fx, sx = evaluate(x)
             keep_hi = np.sign(fx) == np.sign(f_lo)  # the root lies in [x, hi]: lo moves
             moved = np.where(keep_hi, 1.0, -1.0)
-            f_hi = np.where(keep_hi & (side == 1.0), 0.5 * f_hi, f_hi)  # Illinois: the same end stuck twice
-            f_lo = np.where(~keep_hi & (side == -1.0), 0.5 * f_lo, f_lo)
+            if not with_slope:  # Illinois: the same end stuck twice
+                f_hi = np.where(keep_hi & (side == 1.0), 0.5 * f_hi, f_hi)
+                f_lo = np.where(~keep_hi & (side == -1.0), 0.5 * f_lo, f_lo)
+            else:
+                s_lo, s_hi = np.where(active & keep_hi, sx, s_lo), np.where(active & ~keep_hi, sx, s_hi)
             lo, f_lo = np.where(active & keep_hi, x, lo), np.where(active & keep_hi, fx, f_lo)
             hi, f_hi = np.where(active & ~keep_hi, x, hi), np.where(active & ~keep_hi, fx, f_hi)
             side = np.where(active, moved, side)
             before, last = np.where(active, last, before), np.where(active, width, last)
-    return np.where(f_lo == 0.0, lo, np.where(f_hi == 0.0, hi, 0.5 * (lo + hi)))
+    found = np.where(f_lo == 0.0, lo, np.where(f_hi == 0.0, hi, 0.5 * (lo + hi)))
+    return np.where(np.isnan(newton), found, newton)

@@ -29,8 +29,8 @@ at a window edge, at the corner θ_nf (the no-flow angle, where the slope of P* 
 one-sided values count), or at an interior stationary point, where for the fold
 (w_f)' ∝ a'b − ab' = 0 (there dPc/dθ = d²Pc/dθ² = 0: a fold pair is born) and for the
 bounds c'e + (P − c)e' = 0. The stationary points are bracketed on a grid of each smooth
-piece and refined by bracketing (``numerics.roots.bracketed_roots``) on exact θ-derivatives (P* up to the
-second from ``balance_pressure``), so ω* is located to rounding, far inside 1e-9 relative. On the flow
+piece and refined by bracketed Newton (``numerics.roots.bracketed_roots``) with exact θ-derivatives (P* up
+to the third from ``balance_pressure``), so ω* is located to rounding, far inside 1e-9 relative. On the flow
 side of θ_nf the second derivative of P* grows like (θ − θ_nf)^(−1/2); the one-sided slope
 there is extrapolated from three points (Richardson in √ε, to about 1e-11 relative).
 """

@@ -191,10 +191,11 @@ def _speed_roots(plant: Plant, g: SearchGrid, w: np.ndarray, order: int):
     rows, lo, hi, zr, zc = sign_changes(g.x, f, g.cell)
 
     def fn(t):
-        c, e = plant.jets(t, order)
-        return c[order] + w[rows] * e[order]
+        c, e = plant.jets(t, order + 1)
+        ww = w[rows]
+        return c[order] + ww * e[order], c[order + 1] + ww * e[order + 1]
 
-    roots = bracketed_roots(fn, lo, hi) if len(rows) else np.empty(0)
+    roots = bracketed_roots(fn, lo, hi, with_slope=True) if len(rows) else np.empty(0)
     return np.concatenate([rows, zr]), np.concatenate([roots, g.x[zc]])
 
 

@@ -156,12 +156,12 @@ def _first_failure(plant: Plant, g: SearchGrid, omega_lo: float) -> Failure | No
         bound = Pd if key == "above" else Ps
 
         def fn(t, key=key, bound=bound):
-            cj, ej = plant.jets(t, 2 if key == "fold" else 1)
+            cj, ej = plant.jets(t, 3)
             if key == "fold":
-                return cj[2] * ej[1] - cj[1] * ej[2]
-            return cj[1] * ej[0] + (bound - cj[0]) * ej[1]
+                return cj[2] * ej[1] - cj[1] * ej[2], cj[3] * ej[1] - cj[1] * ej[3]
+            return cj[1] * ej[0] + (bound - cj[0]) * ej[1], cj[2] * ej[0] + (bound - cj[0]) * ej[2]
 
-        t = np.concatenate([bracketed_roots(fn, lo, hi) if len(lo) else np.empty(0), g.x[zc]])
+        t = np.concatenate([bracketed_roots(fn, lo, hi, with_slope=True) if len(lo) else np.empty(0), g.x[zc]])
         if len(t):
             cj, ej = plant.jets(t, 1)
             add({key: closed_form(cj[0], cj[1], ej[0], ej[1])[key]}, t)
