@@ -266,7 +266,9 @@ def test_cli_json_csv_and_png(tmp_path, design):
     assert len(rows) == sample_count(design.n) + 1 == 3606
     assert rows[0, 0] == 0.0 and rows[-1, 0] == pytest.approx(2 * math.pi, rel=1e-15)
     assert rows[:, 1].min() == pytest.approx(3e5) and rows[:, 1].max() == pytest.approx(15e5)  # Pa
-    assert rows[:, 2].min() == pytest.approx(design.clearance, rel=1e-6)  # m³
+    # m³: the sample nearest TDC is at most half a grid step off it, V − V0 = δ (1 − cos x) ≤ δ Δφ²/8
+    stroke = math.pi * design.bore**2 / 4 * design.r * math.tan(math.radians(20.0))
+    assert 0.0 <= rows[:, 2].min() - design.clearance <= stroke * np.max(np.diff(rows[:, 0])) ** 2 / 8
     F, T = reference_load(rows[:, 0], math.radians(20.0), design, 6.5e5)
     assert rows[:, 3] == pytest.approx(F, rel=1e-12) and rows[:, 4] == pytest.approx(T, rel=1e-12)
     from matplotlib.image import imread

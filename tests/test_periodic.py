@@ -604,8 +604,8 @@ def test_valve_openings_located_once_each_on_the_orbit(compressor, n):
     assert res.status == "stable", res.message
     point, notes = res.orbit, Notes(d)
     y0, scale = np.array([point.theta0, point.theta_dot0]), np.array([1.0, n * w])
-    assert np.all(np.abs(notes.period_map(y0, w, d.crankcase) - y0) / scale < 1e-11)
     orbit = _dense(point, d, w)
+    assert_closes(notes, y0, w, d.crankcase, SHOOTING_TOL, orbit.monodromy * scale / scale[:, None])
     T, P = orbit.period, 2 * math.pi / n
     expected = []
     def turns(t, v, m=0.0):  # (x_1(t) − x_v(θ(t))) / P − m: an integer where some cylinder's valve v opens

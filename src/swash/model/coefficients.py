@@ -9,12 +9,15 @@ of the model cannot drift apart. :class:`Coefficients` holds them for a batch of
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .design import Design
-from .gas_load import GasLoad
 from .parameters import theta_limit
+
+if TYPE_CHECKING:
+    from .gas_load import GasLoad
 
 COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment")
 """The Design fields the coefficients are made of."""
@@ -94,7 +97,11 @@ class Coefficients:
                                                     *(gas[name] for name in GAS_FIELDS if gas)))
         )
         A, Bd, P0 = inertia_terms(mG, rho, r, l, delta, n, mP)
-        load = GasLoad.from_columns(n=n, r=r, **dict(zip(GAS_FIELDS, rest))) if gas else None
+        load = None
+        if gas:  # the gas cycle's modules only for designs with one (start-up of the other commands)
+            from .gas_load import GasLoad
+
+            load = GasLoad.from_columns(n=n, r=r, **dict(zip(GAS_FIELDS, rest)))
         return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0, load)
 
     def __len__(self) -> int:
