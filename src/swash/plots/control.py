@@ -79,13 +79,15 @@ def figure(result: ControlResult):
     ax.set_ylabel("displacement [cm³/rev]")
     ax.grid(True, alpha=0.3)
     _angle_axis(ax, d)
-    ax.set_title("crankcase pressure that holds each stroke", fontsize=10)
+    # titles at a fixed height: no top-side tick labels to clear, and matplotlib's search for them
+    # (a tight box of every axis at each draw) costs a fifth of the drawing
+    ax.set_title("crankcase pressure that holds each stroke", fontsize=10, y=1.0)
 
     torque = curves[0].torque if curves else np.empty(0)
     vol0 = curves[0].displacement * CC if curves else np.empty(0)
     ax_t.plot(vol0, torque, color="k", linewidth=1.6)
     ax_t.set_ylabel("mean shaft torque [N·m]")
-    ax_t.set_title("torque: the same at every speed (ideal cycle)", fontsize=9)
+    ax_t.set_title("torque: the same at every speed (ideal cycle)", fontsize=9, y=1.0)
     for curve, color in zip(curves, colors):
         ax_p.plot(curve.displacement * CC, curve.power / 1e3, color=color, linewidth=1.6)
     ax_p.set_ylabel("indicated power [kW]")
