@@ -112,7 +112,8 @@ def bracketed_roots(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: 
         newton = np.full(lo.shape, np.nan)  # with slopes: the root where the Newton step fell below a few ulps
         for _ in range(max_steps):
             width = np.abs(hi - lo)
-            active = bracketed & (width > 4.0 * EPS * np.maximum(np.abs(lo), np.abs(hi))) & (f_hi != 0.0)
+            active = (bracketed & (width > 4.0 * EPS * np.maximum(np.abs(lo), np.abs(hi))) & (f_hi != 0.0)
+                      & (f_lo != 0.0))
             if with_slope:
                 from_lo = np.abs(f_lo) < np.abs(f_hi)
                 end = np.where(from_lo, lo, hi)
@@ -125,7 +126,12 @@ def bracketed_roots(fn: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: 
             if not with_slope:
                 trial = hi - f_hi * (hi - lo) / (f_hi - f_lo)
             mid = 0.5 * (lo + hi)
-            inside = np.isfinite(trial) & (trial > np.minimum(lo, hi)) & (trial < np.maximum(lo, hi))
+            a, b = np.minimum(lo, hi), np.maximum(lo, hi)
+            inside = np.isfinite(trial) & (trial >= a) & (trial <= b)
+            # at least a few ulps inside: a trial on an end (where a root already is, to rounding)
+            # would leave the other end to creep in by bisection
+            margin = 2.0 * EPS * np.maximum(np.abs(lo), np.abs(hi))
+            trial = np.clip(trial, a + margin, b - margin)
             x = np.where(inside & (width <= 0.5 * before), trial, mid)
             fx, sx = evaluate(x)
             keep_hi = np.sign(fx) == np.sign(f_lo)  # the root lies in [x, hi]: lo moves
