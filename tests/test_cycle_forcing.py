@@ -85,6 +85,7 @@ def test_the_error_falls_with_the_tolerance_across_the_valve_kinks(design):
     assert errors[0] > 30 * errors[1] and errors[1] > 30 * errors[2]  # each hundredfold tighter, ~300x smaller
 
 
+@pytest.mark.slow
 def test_the_ripple_rides_around_the_averaged_equilibrium(design):
     (run,) = api.simulate(design, omega="3000rpm", t_end=0.4, theta0="15.3deg")
     tail = run.t >= run.run.ripple_from

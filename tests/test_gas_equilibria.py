@@ -180,6 +180,7 @@ def test_a_map_in_a_nonlinear_cycle_parameter_traces_folds(design):
     assert abs(static_moment(c.theta[i], w, d)) < 1e-8 and abs(stiffness(c.theta[i], w, d)) < 1e-5
 
 
+@pytest.mark.slow
 def test_tolerance_with_gas_agrees_with_a_loop_of_checks(design):
     from swash.analyses.tolerance.sampling import Plan, draw, sample_columns
     from swash.io import options

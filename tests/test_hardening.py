@@ -315,6 +315,7 @@ def test_a_failed_figure_leaves_no_table_and_names_the_output(tmp_path, monkeypa
     assert list(out.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_sigterm_removes_half_written_files(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
     out = tmp_path / "out"

@@ -472,6 +472,7 @@ def at_period_ends(run, T, count):
     return np.array([run.theta[idx], run.theta_dot[idx]]).T
 
 
+@pytest.mark.slow
 def test_simulation_settles_onto_the_orbit_at_the_rate_of_its_multipliers(compressor):
     """simulate (cycle forcing) settles onto the orbit; its transient's fitted period map has the orbit's multipliers."""
     d, w, count = compressor, 1500 * RPM, 34

@@ -128,6 +128,7 @@ def test_notes_on_speeds_and_pressures_outside_the_spec(args, note):
     assert json.loads(result.stdout) and note in result.stderr + "\n", result.stderr
 
 
+@pytest.mark.slow
 def test_sweep_json_csv_and_figure(swept):
     result, out = swept
     assert result.exit_code == 0, result.stderr
@@ -172,6 +173,7 @@ def test_no_orbit_exits_1_and_says_why(tmp_path):
     assert header == CSV_COLUMNS and rows.size == 0
 
 
+@pytest.mark.slow
 def test_crankcase_sweep_defaults_to_the_control_curve():
     (r,) = periodic(load_spec(str(COMPRESSOR)), omega="3000rpm", sweep="crankcase")
     from swash.api import control

@@ -110,6 +110,7 @@ def test_every_readme_example_says_what_it_must_print():
     assert set(SHELL_EXAMPLES) == set(EXPECTED)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", SHELL_EXAMPLES)
 def test_readme_shell_example_runs(command, tmp_path):
     shutil.copytree(CONFIGS, tmp_path / "configs")

@@ -30,6 +30,8 @@ from swash.cli import make_app
 
 from support import CONFIGS, ROOT
 
+pytestmark = pytest.mark.slow  # whole reports of the bundled designs (each runs every analysis)
+
 APP = make_app()
 COMPRESSOR = CONFIGS / "compressor.toml"
 HOSTILE_NAME = "<script>alert('x')</script> & <b>bold</b> \"quoted\""

@@ -337,6 +337,7 @@ def test_nonlinear_swash_against_radau(ramp, t_end):
     assert in_tolerance_units(result.y[0, 0], reference[0], RTOL, ATOL) < 10
 
 
+@pytest.mark.slow
 def test_van_der_pol_against_radau():
     mu = 1000.0
 

@@ -41,6 +41,7 @@ def test_potential_is_the_static_moment():
     np.testing.assert_allclose(dv, static_moment(th, 300.0, d), rtol=1e-7, atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("followers", [False, True], ids=["eq. 11", "eq. 10 with followers"])
 def test_energy_is_conserved_without_damping(followers):
     """c = 0, constant ω, no moment: E = M2 θ'²/2 + V stays within 1e-9 of its start

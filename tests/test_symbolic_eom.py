@@ -394,6 +394,7 @@ def assert_close(code, sym, scale, rel, what):
 # ---------------------------------------------------------------------------------------
 # 1. Kinematics and kinetic energies
 # ---------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_centre_of_mass_matches_eq1(derivation):
     printed = sp.Matrix(
         [

@@ -86,6 +86,7 @@ def test_zero_spread_is_the_nominal_design(path, envelope):
     assert all(s.sensitivity == 0.0 for s in res.sensitivity)
 
 
+@pytest.mark.slow
 def test_failure_fraction_converges_to_the_exact_probability():
     # only k varies and failure is k < k_crit, so the exact fail probability is Φ((k_crit − k0)/s)
     design, variations, env = case(DELTA1, ["k=10%"], NEAR_FOLD)
@@ -126,6 +127,7 @@ def test_same_seed_same_numbers_whatever_the_arrangement():
     assert tolerance(design, variations, env, n, seed=8, block_size=1024).as_dict() != reference.as_dict()
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_local_numbers():
     distributed = pytest.importorskip("dask.distributed")
     design, variations, env = case(DELTA1, ["k=10%", "mG=1%:uniform"], NEAR_FOLD)
