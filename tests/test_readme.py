@@ -6,6 +6,7 @@ import contextlib
 import io
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -110,20 +111,58 @@ def test_every_readme_example_says_what_it_must_print():
     assert set(SHELL_EXAMPLES) == set(EXPECTED)
 
 
+OR_ECHO = re.compile(r'^(swash [^<>|&;*$`\'"]*?)(?: \|\| echo "([^"]*)")?$')
+"""A plain `swash ...` line, maybe followed by `|| echo "..."`: run in this process (the shell's
+meaning kept: the echo prints when the command exits non-zero), which spares each example the
+start of an interpreter and the imports of scipy and matplotlib. Lines that need the shell
+(redirections, globs) run in bash."""
+
+
+def run_in_process(command: str, cwd: Path) -> tuple[int, str, str]:
+    from typer.testing import CliRunner
+
+    from swash.cli import make_app
+
+    line, echo = OR_ECHO.match(command).groups()
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        done = CliRunner().invoke(make_app(), shlex.split(line)[1:], env={"COLUMNS": "200"})
+    finally:
+        os.chdir(here)
+    if done.exception is not None and not isinstance(done.exception, SystemExit):
+        raise done.exception
+    stdout, code = done.stdout, done.exit_code
+    if echo is not None and code != 0:
+        stdout, code = stdout + echo + "\n", 0
+    return code, stdout, done.stderr
+
+
+def run_in_bash(command: str, cwd: Path) -> tuple[int, str, str]:
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="200")
+    done = subprocess.run(["bash", "-c", command], cwd=cwd, env=env, capture_output=True, text=True)
+    return done.returncode, done.stdout, done.stderr
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("command", SHELL_EXAMPLES)
 def test_readme_shell_example_runs(command, tmp_path):
     shutil.copytree(CONFIGS, tmp_path / "configs")
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="200")
-    done = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    assert "Traceback" not in done.stderr
+    code, stdout, stderr = (run_in_process if OR_ECHO.match(command) else run_in_bash)(command, tmp_path)
+    assert code == 0, stderr
+    assert "Traceback" not in stderr
     for expect in EXPECTED[command]:
         if expect.startswith("file "):
             name, _, text = expect[5:].partition(": ")
             assert text in (tmp_path / name).read_text(encoding="utf-8"), (name, text)
         else:
-            assert re.search(expect, done.stdout), (expect, done.stdout)
+            assert re.search(expect, stdout), (expect, stdout)
+
+
+def test_the_readme_runs_a_command_in_bash_as_in_this_process():
+    """The in-process route prints what the installed `swash` prints (one example both ways)."""
+    command = "swash dal configs/table1_delta0.toml --lambda 0.9:1.1:0.1 --json"
+    assert run_in_process(command, ROOT)[:2] == run_in_bash(command, ROOT)[:2]
 
 
 def test_readme_python_example_prints_what_it_says(monkeypatch):
