@@ -260,6 +260,25 @@ def test_a_one_sided_limit_stops_where_q_leaves_the_interval():
     np.testing.assert_array_equal(result.y_final[[0, 2], 0], [0.0, 1.0])
 
 
+def test_a_limit_crossed_and_left_within_one_step_is_found():
+    """q = v0 t − g t²/2 (DOP853 is exact on it, so its steps grow long) rises past a limit 1 % below its
+    apex within a step whose two ends lie inside: the step is searched (its reach h|q'| + h² max|q''|
+    covers the gap) and the run ends at t* = (v0 − √(v0² − 2 g L)) / g, to rounding; a limit above the
+    apex is never reached."""
+    g, v0 = 9.81, 3.0
+    apex = v0 * v0 / (2 * g)
+    fall = second_order(lambda t, q, v, idx: np.full_like(q, -g))
+    t_end = 3 * v0 / g
+    limits = np.array([apex * (1 - 1e-2), apex * (1 + 1e-6)])
+    result = integrate_batch(fall, (0.0, t_end), [[0.0, v0], [0.0, v0]], np.array([0.0, t_end]),
+                             q_limit=(-np.full(2, np.inf), limits))
+    assert result.nsteps[1] <= 8  # few, long steps: the apex lies inside one of them
+    np.testing.assert_array_equal(result.status, [STATUS_LIMIT, 0])
+    crossing = (v0 - np.sqrt(v0 * v0 - 2 * g * limits[0])) / g
+    assert result.t_final[0] == pytest.approx(crossing, rel=1e-12)
+    assert result.t_final[1] == t_end
+
+
 def test_failing_trajectory_does_not_stop_the_others():
     def accel(t, q, v, idx):
         return np.where((idx == 1) & (t > 0.3), np.nan, -q)
