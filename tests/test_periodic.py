@@ -126,13 +126,15 @@ class Notes:
         return (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h)
 
     def rhs(self, w, crankcase, held=None):
-        """y' of eq. 10 with the cycle's Fθ(φ = ω t, θ): M2 θ'' = Fθ − c θ' − k(θ − θ̄) + M − 6 MP tanθ θ'² − ω²(H − δJ3) sinθ.
+        """y' of eq. 10 with the cycle's Fθ(φ = ω t, θ):
+        M2 θ'' = Fθ − c θ' − k(θ − θ̄) + M − 6 MP tanθ θ'² − ω²(H − δJ3) sinθ.
         ``held`` = (expanding, opened): Fθ with the valves held in those states (held_load)."""
         d = self.d
 
         def f(t, y):
             th, v = y
-            F = float(self.load(w * t, th, crankcase)[0] if held is None else self.held_load(w * t, th, crankcase, *held))
+            F = float(self.load(w * t, th, crankcase)[0] if held is None
+                      else self.held_load(w * t, th, crankcase, *held))
             acc = (F - d.c * v - d.k * (th - d.theta_bar) + d.moment - 6.0 * self.MP(th) * math.tan(th) * v * v
                    - self.centrifugal(th, w)) / self.M2(th)
             return [v, acc]
@@ -294,7 +296,8 @@ def assert_closes(notes, y0, w, crankcase, tol, monodromy):
     own error ORACLE_RTOL |y| (scaled units: θ, θ'/n ω)."""
     scale = np.array([1.0, notes.d.n * w])
     off = np.abs(notes.period_map(y0, w, crankcase, ORACLE_RTOL) - y0) / scale
-    bound = (1 + np.linalg.norm(monodromy, 2)) * tol * (1 + np.abs(y0)) / scale + ORACLE_RTOL * np.max(np.abs(y0 / scale))
+    bound = ((1 + np.linalg.norm(monodromy, 2)) * tol * (1 + np.abs(y0)) / scale
+             + ORACLE_RTOL * np.max(np.abs(y0 / scale)))
     assert np.all(off <= bound), (off, bound)
 
 

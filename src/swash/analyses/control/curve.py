@@ -273,7 +273,8 @@ def curves_at(plant: Plant, g: SearchGrid, env: Envelope, omegas: np.ndarray):
                                len(base) + np.flatnonzero([f.omega == omega for f in all_folds]).astype(int)])
         order = mine[np.argsort(nodes[mine], kind="stable")]
         pc = c[0, order] + w * e[0, order]
-        slope = np.where(smooth_fold[order], 0.0, c[1, order] + w * e[1, order])  # dPc/dθ = 0 at a fold, not its rounding
+        # dPc/dθ = 0 at a located fold, not its rounding
+        slope = np.where(smooth_fold[order], 0.0, c[1, order] + w * e[1, order])
         stable = slope < 0.0
         if corner is not None:  # at θ_nf both one-sided slopes count
             at = nodes[order] == plant.theta_nf
