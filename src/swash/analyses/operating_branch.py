@@ -140,12 +140,19 @@ class OperatingBranch(Load):
         """θ on the monotone part where ω² = w² (a speed per design; NaN beyond its reach)."""
         target = np.broadcast_to(np.asarray(w, dtype=float), self.ts.shape) ** 2
         ok = target < self.reach_w**2
-        hi = np.where(ok, self.reach_t, self.ts)
+        # the bracket: the cell of the march where ω² passes the target (ω² grows up to the fold or
+        # pole, so the grid points below it come first); past the last grid point, up to the reach
+        rows = np.arange(len(self.ts))
+        last = np.minimum(np.minimum(self.jf, self.jp), self.grid - 1)
+        on_part = np.arange(self.grid)[None, :] <= last[:, None]
+        k = np.maximum(np.sum(on_part & (self.w2_grid < target[:, None]), axis=1) - 1, 0)
+        lo = np.where(ok, self.th[rows, k], self.ts)
+        hi = np.where(ok, np.where(k < last, self.th[rows, np.minimum(k + 1, self.grid - 1)], self.reach_t), self.ts)
 
         def fn(t):
             return np.where(t == self.ts, -target, self.w2(t) - target)
 
-        t = bracketed_roots(fn, self.ts.copy(), hi)
+        t = bracketed_roots(fn, lo, hi)
         return np.where(target == 0.0, self.ts, np.where(ok, t, np.nan))
 
 
