@@ -66,11 +66,14 @@ def centrifugal_G(theta, A, Bd, P0, order: int = 0):
 
     Finite wherever tan θ is. Coefficients may be arrays (one design per element).
     """
+    return centrifugal_G_jet(theta, A, Bd, P0, order)[order]
+
+
+def centrifugal_G_jet(theta, A, Bd, P0, order: int = 1) -> tuple:
+    """(G, G', …, G^(order)) of :func:`centrifugal_G` from one evaluation of the basis."""
     if np.isscalar(P0) and P0 == 0.0:
-        g = basis(theta, order, tan=False)[order]
-        return A * g[0] - Bd * g[1]
-    g = basis(theta, order)[order]
-    return A * g[0] - Bd * g[1] - P0 * g[2]
+        return tuple(A * g[0] - Bd * g[1] for g in basis(theta, order, tan=False))
+    return tuple(A * g[0] - Bd * g[1] - P0 * g[2] for g in basis(theta, order))
 
 
 def centrifugal_G_slope(theta, A, Bd, P0):
@@ -157,8 +160,9 @@ def static_moment(theta, omega, d: Design):
 def moment_and_stiffness(theta, omega, d: Design):
     """(f(θ), f_θ(θ)) of :func:`static_moment` and :func:`stiffness` from one evaluation of the gas moment."""
     A, Bd, P0 = _terms(d)
-    f = omega**2 * centrifugal_G(theta, A, Bd, P0) + d.k * (theta - d.theta_bar) - d.moment
-    f_theta = omega**2 * centrifugal_G(theta, A, Bd, P0, order=1) + d.k
+    G, G1 = centrifugal_G_jet(theta, A, Bd, P0)
+    f = omega**2 * G + d.k * (theta - d.theta_bar) - d.moment
+    f_theta = omega**2 * G1 + d.k
     if not d.has_gas:
         return f, f_theta
     gas = gas_load(theta, d, 1)
