@@ -77,6 +77,9 @@ EXPECTED = {
                             "file out/tolerance/tolerance.csv: field,nominal,spread"],
     "swash simulate configs/compressor.toml --omega 3000rpm --t-end 0.3 --theta0 15deg --out out/ripple": [
         r"15\.284 \(settled\) .* 0\.0183 ", "file out/ripple/trajectory.csv: omega,displacement,phi,moment,torque"],
+    "swash simulate configs/compressor_loop.toml --omega 1500rpm:4500rpm --ramp-time 2s --out out/loop-ramp": [
+        r"13\.521 .* 12\.769 .* 6\.80619 .* 12\.769 .* followed .* finished", r"\(settled\)",
+        "file out/loop-ramp/trajectory.csv: omega,displacement,crankcase,phi,moment,torque"],
     "swash cycle configs/compressor.toml --theta 20deg --omega 3000rpm --out out/cycle": [
         r"balance pressure P\*\(θ\) .* 4\.00663", r"mean shaft torque .* 8\.33848", r"indicated power .* 2\.61961",
         r"harmonic order 7 \(n\) .* 0\.9711 / 1\.048", "file out/cycle/cycle.csv: phi,pressure,volume,moment,torque"],

@@ -18,6 +18,9 @@ from ..model.parameters import FOLLOWER_THETA_LIMIT, RUN_TURNS_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
 from .simulation_batch import FORCINGS, integrate_runs, pulse_period
+from .simulation_loop import (
+    TOP_MESSAGE, LoopEquilibria, LoopRuns, LoopStart, integrate_loop_runs, loop_gas_load, loop_t_end,
+)
 from .speed_profile import SpeedProfile
 
 STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
@@ -105,6 +108,14 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+    crankcase: np.ndarray | None = None
+    """Pc [Pa] at the samples of a crankcase loop's run (:mod:`.simulation_loop`), else None."""
+    suction: np.ndarray | None = None
+    """Ps [Pa] at the samples of a loop with a suction line, else None."""
+    start: LoopStart | None = None
+    """Where a loop run's initial state came from."""
+    final_state: np.ndarray | None = None
+    """The state where a loop run ended (an event's included)."""
 
     @property
     def gas_load(self):
@@ -117,6 +128,8 @@ class Trajectory:
         from ..model.gas_load import GasLoad, cycle_of
 
         phi = self.run.phi(self.t)
+        if self.crankcase is not None:
+            return (phi,) + loop_gas_load(d, self.theta, self.crankcase, self.suction)
         load = GasLoad.of(d)
         if self.run.forcing == "cycle":
             instant = load.instant(phi, self.theta)
@@ -146,6 +159,7 @@ class Trajectory:
         return self.source.as_dict() | {
             "theta0": self.theta0,
             "theta_dot0": self.theta_dot0,
+            **self._loop_start(),
             "t_end": run.t_end,
             "t_end_source": run.t_end_source,
             "omega_profile": run.profile.description,
@@ -157,6 +171,8 @@ class Trajectory:
             "phi0": self.run.phi0 if self.design.has_gas else None,
             "ripple": self.ripple,
             "final_theta": s.final_theta,
+            "final_crankcase": None if self.crankcase is None else float(self.final_state[2]),
+            "final_suction": None if self.suction is None else float(self.final_state[3]),
             "min_theta": s.min_theta,
             "max_theta": s.max_theta,
             "overshoot": s.overshoot,
@@ -172,19 +188,28 @@ class Trajectory:
             "sticking": [[a, b] for a, b in self.sticking],
         }
 
+    def _loop_start(self) -> dict:
+        """A loop run's initial pressures and where they came from (None without a loop)."""
+        y = None if self.start is None else self.start.y
+        return {"crankcase0": None if y is None else float(y[2]),
+                "suction0": None if y is None or len(y) < 4 else float(y[3]),
+                "start": None if self.start is None else self.start.note}
+
 
 def trajectory_table(runs: list[Trajectory]) -> Table:
-    """trajectory.csv of one spec's runs: t, theta, theta_dot, omega [, displacement], with a
-    leading theta0 column when there are several initial angles (SI)."""
+    """trajectory.csv of one spec's runs: t, theta, theta_dot, omega [, displacement] [, crankcase [, suction]]
+    [, phi, moment, torque], with a leading theta0 column when there are several initial angles (SI)."""
     grid = len(runs) > 1
     bore = runs[0].displacement is not None
     gas = runs[0].design.has_gas
+    loop = [name for name in ("crankcase", "suction") if getattr(runs[0], name) is not None]
     columns = ((["theta0"] if grid else []) + ["t", "theta", "theta_dot", "omega"] + (["displacement"] if bore else [])
-               + (["phi", "moment", "torque"] if gas else []))
+               + loop + (["phi", "moment", "torque"] if gas else []))
 
     def rows():
         for run in runs:
             cols = [run.t, run.theta, run.theta_dot, run.omega] + ([run.displacement] if bore else [])
+            cols += [getattr(run, name) for name in loop]
             if gas:
                 cols += list(run.gas_load)
             if grid:
@@ -257,28 +282,40 @@ def simulate(
     progress=None,
     forcing: str | None = None,
     phi0: float = 0.0,
+    loop: LoopRuns | None = None,
 ) -> list[Trajectory]:
     """Integrate eq. 10/11 for every (design, θ0) pair in one vectorised batch.
 
     θ0 defaults to each design's θ̄; ``stops`` gives (θ_min, θ_max, e) per design.
     With followers and no stops a run ends when |θ| reaches 89.9° (the model's limit).
     With a gas cycle ``forcing`` is "cycle" (the cylinders' pulses, φ(t) = φ0 + ∫ω dt) or
-    "averaged" (M_gas(θ; Pc)); the designs of one batch all have gas or none has.
+    "averaged" (M_gas(θ; Pc)); the designs of one batch all have gas or none has. With ``loop`` (designs
+    with a crankcase loop, all of them) each run integrates the loop from its start (:mod:`.simulation_loop`).
     """
     if forcing is not None and forcing not in FORCINGS:
         raise ValueError(f"forcing must be one of {FORCINGS}; got {forcing!r}")
-    runs = [(i, th) for i, d in enumerate(designs) for th in (theta0 if theta0 is not None else [d.theta_bar])]
+    starts = None if loop is None else [s for per_design in loop.starts for s in per_design]
+    if loop is not None:
+        runs = [(i, float(s.y[0])) for i, per_design in enumerate(loop.starts) for s in per_design]
+    else:
+        runs = [(i, th) for i, d in enumerate(designs) for th in (theta0 if theta0 is not None else [d.theta_bar])]
     di = np.array([i for i, _ in runs])
     if t_end is None:
-        t_end = max(default_t_end(designs[i], profile, th) for i, th in runs)
+        t_end = (max(loop_t_end(d, profile, w) for d, w in zip(designs, loop.windows)) if loop is not None else
+                 max(default_t_end(designs[i], profile, th) for i, th in runs))
     gas = any(d.has_gas for d in designs)
-    forcing = (forcing or "cycle") if gas else None
+    forcing = "averaged" if loop is not None else (forcing or "cycle") if gas else None
     t_eval, ripple_from = output_grid(designs, profile, float(t_end), samples, forcing)
     y0 = np.array([[th, theta_dot0] for _, th in runs], dtype=float)
     stop_rows = _stop_rows(stops, di)
-    cache = EquilibriumCache(profile, t_eval)
-    res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile, cache), profile, t_eval, rtol, atol,
-                                stop_rows, progress, forcing or "averaged", phi0)
+    if loop is not None:
+        cache = LoopEquilibria(profile, t_eval, dict(enumerate(loop.windows)))
+        res = integrate_loop_runs(designs, di, [s.y for s in starts], profile, t_eval, rtol, atol, stop_rows, progress)
+        stiff = np.ones(len(runs), dtype=bool)
+    else:
+        cache = EquilibriumCache(profile, t_eval)
+        res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile, cache), profile, t_eval, rtol,
+                                    atol, stop_rows, progress, forcing or "averaged", phi0)
     batch = Run(profile, float(t_end), t_end_source, forcing, float(phi0), ripple_from)
     omega = profile(res.t)
     impacts_of: dict[int, list] = {}
@@ -297,16 +334,20 @@ def simulate(
         message = res.message[r] if res.status[r] != 0 else ""
         if res.status[r] == 1:
             at_zero = d.has_gas and res.y_final[r, 0] <= 0.0
-            message = (ZERO_STROKE_MESSAGE if at_zero else LIMIT_MESSAGE if d.has_followers
-                       else TURNS_MESSAGE).format(t=res.t_final[r])
+            message = (ZERO_STROKE_MESSAGE if at_zero else TOP_MESSAGE if loop is not None else LIMIT_MESSAGE
+                       if d.has_followers else TURNS_MESSAGE).format(t=res.t_final[r],
+                                                                    theta=math.degrees(res.y_final[r, 0]))
         stop = None if stop_rows is None else (float(stop_rows.lo[r]), float(stop_rows.hi[r]))
         if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
             stop = None
         summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end, stop)
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
-        out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
-                              sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
-                              "rodas" if stiff[r] else "dop853"))
+        pressures = {} if loop is None else {
+            "crankcase": res.y[r, 2, :n], "suction": res.y[r, 3, :n] if d.has_suction_line else None,
+            "start": starts[r], "final_state": res.y_final[r, :len(starts[r].y)]}
+        out.append(Trajectory(d, th0, float(y0[r, 1]) if loop is None else float(starts[r].y[1]), t, theta, theta_dot,
+                              omega[:n], summary, impacts, sticking_of.get(r, []), stop, batch,
+                              sources[key] if sources else Source(), "rodas" if stiff[r] else "dop853", **pressures))
     return out
 
 

@@ -15,10 +15,11 @@ from pathlib import Path
 from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
+from ..model.loop import LoopSystem
 from ..model.parameters import PARAMETERS, theta_limit
 from . import defaults
 from . import inputs
-from .inputs import design_of, given, listed, source_of
+from .inputs import about, design_of, envelope, given, listed, operating_of, source_of
 
 MAX_SAMPLES = 1_000_000
 MAX_STORED_SAMPLES = 50_000_000
@@ -40,6 +41,7 @@ reasonable time (each step of a batch costs about 0.1 ms)."""
 T_END_GIVEN = "given (--t-end)"
 T_END_DEFAULT = "default: the profile's end plus five 2 % settling times"
 T_END_RAMP = "default: a ramp over the whole run, four settling allowances at the final speed"
+T_END_LOOP = "default: the profile's end plus five 2 % settling times of the loop's slowest mode at the final speed"
 
 
 def _positive_time(value, option: str) -> float | None:
@@ -119,7 +121,7 @@ def _check_starts(items, designs, angles) -> None:
         where = item.source if isinstance(item, Spec) and item.source else "design"
         limit = theta_limit(d.has_followers)
         stop = item.stop_limits() if isinstance(item, Spec) else None
-        if d.has_gas and d.crankcase is None:
+        if d.has_gas and d.crankcase is None and not d.has_loop:
             raise InputError(f"{where}: `gas.crankcase` is needed for simulate: the crankcase pressure sets the gas "
                              "moment on the plate; give it in the spec's [gas] table")
         for a in angles or [d.theta_bar]:
@@ -137,14 +139,25 @@ def _check_starts(items, designs, angles) -> None:
 
 
 def _forcing(designs, forcing, phi0) -> tuple[str | None, float]:
-    """How the gas acts: "cycle" (the default with [gas]) or "averaged"; and φ0 [rad]."""
+    """How the gas acts: "cycle" (the default with [gas]) or "averaged" (a crankcase loop's only one); and φ0 [rad]."""
     from ..analyses.simulation_batch import FORCINGS
 
     gas = {d.has_gas for d in designs}
     if len(gas) > 1:
         raise InputError("simulate runs specs with [gas] and specs without it in separate runs: give them apart")
+    if len({d.has_loop for d in designs}) > 1:
+        raise InputError("simulate runs specs with a crankcase loop ([crankcase]) and specs without one in separate "
+                         "runs: give them apart")
     if forcing is not None and forcing not in FORCINGS:
         raise InputError(f"--forcing must be one of {', '.join(FORCINGS)}; got {forcing!r}")
+    if designs[0].has_loop:
+        if forcing == "cycle" or phi0 is not None:
+            option = "--forcing cycle" if forcing == "cycle" else "--phi0"
+            raise InputError(f"{option}: a spec with [crankcase] is simulated as its crankcase loop, whose plate feels "
+                             "the averaged gas moment M_gas(θ; Pc, Ps) (the loop's model: the cylinders' pulses are not "
+                             "part of it); drop the option, or the [crankcase] table for the cycle forcing at a fixed "
+                             "gas.crankcase")
+        return "averaged", 0.0
     if True not in gas:
         for value, option in ((forcing, "--forcing"), (phi0, "--phi0")):
             if value is not None:
@@ -190,20 +203,68 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
     angles = options.initial_angles("--theta0", theta0) if isinstance(theta0, str) else theta0
     _check_starts(items, designs, angles)
     note = T_END_GIVEN if t_end is not None else T_END_DEFAULT
+    loop = designs[0].has_loop
+    windows = [_window(item) for item in items] if loop else None
     if isinstance(speeds, tuple):
-        speeds = whole_run_ramp(designs, *speeds, angles or [None])
+        speeds = (_loop_ramp(designs, windows, *speeds) if loop else whole_run_ramp(designs, *speeds, angles or [None]))
         t_end, note = speeds.end, T_END_RAMP
     if t_end is None:
-        t_end = max(default_t_end(d, speeds, a) for d in designs for a in (angles or [d.theta_bar]))
-        note = _undamped_note(designs, note)
+        t_end = (max(_loop_t_end(d, speeds, w) for d, w in zip(designs, windows)) if loop else
+                 max(default_t_end(d, speeds, a) for d in designs for a in (angles or [d.theta_bar])))
+        note = T_END_LOOP if loop else _undamped_note(designs, note)
     if not t_end <= MAX_TIME:
         raise InputError(f"the run would last {t_end:.3g} s, more than the {MAX_TIME:g} s allowed: give --t-end")
-    _check_length(designs, speeds, angles, t_end)
+    if not loop:
+        _check_length(designs, speeds, angles, t_end)
     count = len(designs) * (len(angles) if angles else 1)
     if count * samples > MAX_STORED_SAMPLES:
         raise InputError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "
                          "may hold; use fewer --theta0 values or --samples")
     stops = [s.stop_limits() if isinstance(s, Spec) else None for s in items]
+    runs = _loop_runs(items, designs, windows, float(speeds(0.0)), angles, theta_dot0) if loop else None
     return run_batch(designs, speeds, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
                     atol=atol, samples=samples, stops=stops, sources=sources, progress=progress, forcing=forcing,
-                    phi0=phi0)
+                    phi0=phi0, loop=runs)
+
+
+# -- the crankcase loop (analyses/simulation_loop.py) -------------------------------------------
+
+def _window(item) -> tuple[float, float]:
+    env = envelope(item)
+    return env.theta_min, env.theta_max
+
+
+def _loop_t_end(d, speeds, window) -> float:
+    from ..analyses.simulation_loop import loop_t_end
+
+    return loop_t_end(d, speeds, window)
+
+
+def _loop_ramp(designs, windows, w0: float, w1: float):
+    """A ramp over the whole run: RAMP_ALLOWANCES loop allowances at the final speed."""
+    from ..analyses.equilibria import RAMP_ALLOWANCES
+    from ..analyses.speed_profile import SpeedProfile
+
+    final = SpeedProfile.constant(w1)
+    return SpeedProfile.ramp(w0, w1, RAMP_ALLOWANCES * max(_loop_t_end(d, final, w) for d, w in zip(designs, windows)))
+
+
+def _loop_runs(items, designs, windows, omega0: float, angles, theta_dot0: float):
+    """The start of every loop run: θ(0) given, else the steady state at ω(0) with [operating], else θ̄; the
+    pressures of the loop's steady state at ω(0) (module doc of analyses/simulation_loop.py)."""
+    from ..analyses.simulation_loop import LoopRuns, loop_start
+
+    starts = []
+    for item, d, window in zip(items, designs, windows):
+        with about(item):
+            top = LoopSystem(d, omega0).top()
+            for a in angles or []:
+                if a >= top:
+                    raise InputError(f"--theta0 must lie below {math.degrees(top):.4g} deg with [crankcase], where the "
+                                     f"pistons would take the whole crankcase volume; got {math.degrees(a):g} deg")
+            try:
+                starts.append([loop_start(d, omega0, window, a, theta_dot0, operating_of(item) is not None)
+                               for a in (angles or [None])])
+            except ValueError as e:
+                raise InputError(str(e)) from None
+    return LoopRuns(starts, windows)

@@ -21,6 +21,8 @@ PROGRESS_MIN = 50
 """Batches of at least this many runs show a progress bar on a terminal."""
 SHOWN = 40
 """Runs listed in the table (the first and last halves beyond this many)."""
+LOOP_NOTE = ("the crankcase loop: Pc (and Ps) integrated with the plate, which feels the averaged gas moment "
+             "M_gas(θ; Pc, Ps), the loop's own model (the cylinders' pulses are not part of it: --forcing averaged)")
 
 
 def with_progress(count: int, work):
@@ -92,7 +94,11 @@ def command(
         show(rows, runs[0].run)
         for i in range(len(groups)):
             wrote(files, i, not no_plot)
-    if runs[0].run.forcing == "averaged" and not json_out:
+    if runs[0].start is not None and not json_out:
+        note(LOOP_NOTE)
+        for text in dict.fromkeys(r["start"] for r in rows[:SHOWN]):
+            note(text)
+    elif runs[0].run.forcing == "averaged" and not json_out:
         note("the gas acts as its cycle average M_gas(θ; Pc) (--forcing averaged: no per-revolution ripple)")
     bad = [r for r in rows if r["status"] != "finished"]
     for r in bad[:3]:
@@ -124,13 +130,18 @@ def show(rows: list[dict], run) -> None:
 
     table = Table(title=cell(f"Simulation: {run.profile.description}, t_end = {run.t_end:.4g} s ({run.t_end_source})"))
     ripple = any(r["ripple"] is not None for r in rows)
-    for col in ("spec", "θ0 \\[deg]", "final θ \\[deg]", "min θ \\[deg]", "max θ \\[deg]", "overshoot \\[%]",
-                "2 % settling \\[s]", "equilibrium \\[deg]") + (("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
+    pressures = (("final_crankcase", "final Pc \\[bar]"), ("final_suction", "final Ps \\[bar]"))
+    gases = [(key, label) for key, label in pressures if any(r[key] is not None for r in rows)]
+    for col in ("spec", "θ0 \\[deg]", "final θ \\[deg]") + tuple(label for _, label in gases) + (
+            "min θ \\[deg]", "max θ \\[deg]", "overshoot \\[%]", "2 % settling \\[s]", "equilibrium \\[deg]") + (
+            ("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
         table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
     shown = rows if len(rows) <= SHOWN else rows[:SHOWN // 2] + rows[-SHOWN // 2:]
     for r in shown:
         table.add_row(
-            cell(r["name"] or r["file"]), deg(r["theta0"]), deg(r["final_theta"]), deg(r["min_theta"]), deg(r["max_theta"]),
+            cell(r["name"] or r["file"]), deg(r["theta0"]), deg(r["final_theta"]),
+            *("-" if r[key] is None else f"{r[key] / 1e5:.6g}" for key, _ in gases), deg(r["min_theta"]),
+            deg(r["max_theta"]),
             "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g}",
             "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
             deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),

@@ -212,6 +212,24 @@ class LoopSystem:
     def dfdt(self, t, y, idx):
         return np.zeros_like(np.asarray(y, dtype=float))
 
+    def row(self, y, omega: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f, ∂f/∂y, ∂f/∂u) of one state y (d,) at the system's inputs, ω replaced by ``omega`` when given:
+        shapes (d,), (d, d), (d, m)."""
+        values = tuple(self.values[name] for name in self.inputs)
+        if omega is not None:
+            values = (values[0], float(omega), values[2])
+        return self._float_row(y, values)
+
+    def _float_row(self, y, values: tuple[float, float, float]):
+        """The float path at one state; NaN where the state lies outside the model's (Ps ≤ 0 on a trial step, say:
+        the integrator then rejects the step, as the array path's NaN makes it)."""
+        try:
+            with np.errstate(all="ignore"):
+                return self._row.evaluate(y, values)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            d, m = len(self.states), len(self.inputs)
+            return np.full(d, np.nan), np.full((d, d), np.nan), np.full((d, m), np.nan)
+
     def _evaluate(self, y, partials: bool) -> Evaluation:
         y = np.asarray(y, dtype=float)
         key = (y.tobytes(), y.shape)
@@ -224,7 +242,7 @@ class LoopSystem:
     def _compute(self, y: np.ndarray, partials: bool) -> Evaluation:
         """f and its partials: one state by :class:`~swash.model.loop_row.LoopRow`, a batch by the array kernels."""
         if len(y) == 1:  # the partials cost little beside the cycle's integrals: always, for the jac that follows
-            f, J, B = self._row.evaluate(y[0], tuple(self.values[name] for name in self.inputs))
+            f, J, B = self._float_row(y[0], tuple(self.values[name] for name in self.inputs))
             return Evaluation(f[None, :], J[None], B[None])
         return self._compute_batch(y, partials)
 
