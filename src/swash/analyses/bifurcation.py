@@ -29,6 +29,16 @@ class Branch:
 
 
 @dataclass(frozen=True)
+class BandEdge:
+    """An edge of the friction band, where the static moment is ``sign`` · M_s (the plate rests
+    between the edges: |f| ≤ M_s)."""
+
+    sign: int
+    param: np.ndarray
+    theta: np.ndarray
+
+
+@dataclass(frozen=True)
 class SpecialPoint:
     """A fold (saddle-node) or branch point (pitchfork) located on the diagram."""
 
@@ -53,6 +63,8 @@ class BifurcationDiagram:
     """Parameter values at which every θ is an equilibrium (f ≡ 0), drawn as one line."""
     unlocated: tuple[Unlocated, ...] = ()
     """Special points seen but not located (or missed by the continuation): each says why."""
+    band_edges: tuple[BandEdge, ...] = ()
+    """With dry friction: the curves f = ±M_s bounding where the plate can rest."""
 
     def as_dict(self) -> dict:
         return self.source.as_dict() | {
@@ -68,6 +80,8 @@ class BifurcationDiagram:
             "degenerate": list(self.degenerate),
             "unlocated": [{"type": u.type, "param": u.param, "theta": u.theta, "reason": u.reason}
                           for u in self.unlocated],
+            "band_edges": [{"sign": e.sign, "param": e.param.tolist(), "theta": e.theta.tolist()}
+                           for e in self.band_edges],
         }
 
     def tables(self) -> dict[str, Table]:
@@ -171,17 +185,8 @@ def _windows(p_range, degenerate) -> list[tuple[float, float]]:
     return pieces
 
 
-def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_range: tuple[float, float],
-                     omega: float | None) -> BifurcationDiagram:
-    """All equilibrium branches of eq. 10/11 in the window, by pseudo-arclength continuation.
-
-    ``omega`` is the fixed shaft speed of a non-ω sweep (rad/s). Stability comes from the
-    linearisation M2 ξ'' + c ξ' + f_θ ξ = 0: stable where f_θ > 0. Where every θ is an
-    equilibrium (ω = 0 without spring and moment) the line is reported once (``degenerate``)
-    and traced around, instead of as a scan's worth of branch points.
-    """
-    problem = EquilibriumProblem.for_design(d, 0.0 if omega is None else omega, param)
-    degenerate = tuple(p for p in problem.degenerate_parameters() if p_range[0] <= p <= p_range[1])
+def _trace_curves(problem: EquilibriumProblem, p_range, theta_range, degenerate):
+    """Every curve of one problem in the window (around its degenerate values), with its special points."""
     branches, specials, unlocated = [], [], []
     for lo, hi in _windows(p_range, degenerate):
         result, missed = _trace_checked(problem, Window(theta_range[0], theta_range[1], lo, hi))
@@ -190,6 +195,31 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
             branches.append(Branch(param=np.asarray(b.p, float), theta=np.asarray(b.x, float), stable=slope > 0.0))
         specials += [SpecialPoint(s.type, float(s.p), float(s.x)) for s in result.special_points]
         unlocated += [Unlocated(u.type, float(u.p), float(u.x), u.reason) for u in result.unlocated] + missed
+    return branches, specials, unlocated
+
+
+def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_range: tuple[float, float],
+                     omega: float | None) -> BifurcationDiagram:
+    """All equilibrium branches of eq. 10/11 in the window, by pseudo-arclength continuation.
+
+    ``omega`` is the fixed shaft speed of a non-ω sweep (rad/s). Stability comes from the
+    linearisation M2 ξ'' + c ξ' + f_θ ξ = 0: stable where f_θ > 0. Where every θ is an
+    equilibrium (ω = 0 without spring and moment) the line is reported once (``degenerate``)
+    and traced around, instead of as a scan's worth of branch points. With dry friction (or
+    when M_s itself is swept) the edges of the band where the plate can rest, f = ±M_s, are
+    traced too (``band_edges``).
+    """
+    w = 0.0 if omega is None else omega
+    problem = EquilibriumProblem.for_design(d, w, param)
+    degenerate = tuple(p for p in problem.degenerate_parameters() if p_range[0] <= p <= p_range[1])
+    branches, specials, unlocated = _trace_curves(problem, p_range, theta_range, degenerate)
+    edges = []
+    if d.has_friction or param == "friction_static":
+        for sign in (-1, 1):
+            edge = EquilibriumProblem.for_design(d, w, param, sign)
+            traced, _, missed = _trace_curves(edge, p_range, theta_range, ())
+            edges += [BandEdge(sign, b.param, b.theta) for b in traced]
+            unlocated += missed
     return BifurcationDiagram(
         param=param,
         design=d,
@@ -200,4 +230,5 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         special_points=tuple(sorted(specials, key=lambda s: (s.param, s.theta))),
         degenerate=degenerate,
         unlocated=tuple(unlocated),
+        band_edges=tuple(edges),
     )

@@ -33,6 +33,9 @@ __all__ = ["periodic"]
 NEEDS_GAS = ("`swash periodic` needs a [gas] table (suction and discharge pressures, kappa, clearance) and a piston "
              "`bore` in [followers]: the orbit is driven by the gas pulses of the cylinders; this spec has no [gas] "
              "table")
+WITH_FRICTION = ("`swash periodic` does not take dry friction yet ([friction] static > 0): a periodic orbit reverses "
+                 "θ' twice a period, where the friction moment jumps or the plate sticks, and the Floquet multipliers "
+                 "of such an orbit need the non-smooth theory (saltation); `swash simulate` integrates the stick-slip")
 SWEEP_FORM = "--sweep must be PARAM or PARAM:LO:HI with PARAM omega or crankcase (e.g. omega:600rpm:6000rpm)"
 DIMENSIONS = {"omega": "angular_speed", "crankcase": "pressure"}
 
@@ -121,6 +124,8 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
     for item in items:
         with about(item):
             d = gas_design(item, NEEDS_GAS)
+            if d.has_friction:
+                raise InputError(WITH_FRICTION)
             w_used, w_source = operating_speed(item, w)
             if pc is not None:
                 pc_used, pc_source = pc, "option"

@@ -18,7 +18,7 @@ from .check import check
 from .control import control
 from .cycle import cycle
 from .dal import dal
-from .periodic import periodic
+from .periodic import WITH_FRICTION, periodic
 from .simulation import simulate
 from .tolerance import tolerance
 
@@ -164,6 +164,9 @@ class Sections:
         """The periodic orbit at ω_max and the spec's Pc, with `periodic`'s own defaults."""
         from ..plots.periodic import figure
 
+        if self.d.has_friction:
+            self.choices.append(("ripple", WITH_FRICTION))
+            return None
         self.tell(f"{self.label}: ripple (periodic orbit)")
         omega_op = rpm_text(self.env.omega_max)
         ln = self.line("ripple", "the periodic orbit at the operating speed: its ripple, torque and Floquet "

@@ -132,6 +132,20 @@ class Stops(_Table):
         return self
 
 
+class Friction(_Table):
+    """Dry friction of the shoes and hinge on θ: the static and kinetic moments (docs/model.md#dry-friction)."""
+
+    static: Quantity("friction_static")
+    kinetic: Quantity("friction_kinetic")
+
+    @model_validator(mode="after")
+    def _kinetic_at_most_static(self) -> "Friction":
+        if not self.kinetic <= self.static:
+            raise ValueError(f"`kinetic` must be at most `static` (a sliding plate is held less than a resting one); "
+                             f"got kinetic = {self.kinetic:g} N*m > static = {self.static:g} N*m")
+        return self
+
+
 def _fluid(value: Any) -> Any:
     if not isinstance(value, str):
         raise ValueError(f"must be a fluid name such as 'R1234yf'; got {value!r}")
@@ -292,6 +306,7 @@ class Spec(_Table):
     operating: Operating | None = None
     load: Load | None = None
     stops: Stops | None = None
+    friction: Friction | None = None
     sweep: Sweep | None = None
     gas: Gas | None = None
     crankcase: Crankcase | None = None
@@ -368,6 +383,8 @@ class Spec(_Table):
             n=f.n if f else 0,
             mP=f.mP if f else 0.0,
             moment=self.load.moment if self.load else 0.0,
+            friction_static=self.friction.static if self.friction else 0.0,
+            friction_kinetic=self.friction.kinetic if self.friction else 0.0,
             bore=f.bore if f else None,
             **({key: getattr(self.gas, key) for key in GAS_FIELDS} if self.gas else {}),
             **loop_design_fields(self),

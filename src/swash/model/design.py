@@ -14,7 +14,9 @@ class Design:
     ``n`` and ``mP`` describe the cam followers (pistons) of eq. 10; ``n = 0`` means
     none (eq. 11). Mass-less followers (``mP = 0``) are followers all the same: the
     model then holds for |θ| < 89.9° as with any pistons. ``moment`` is a constant external moment Fθ on θ (N·m). ``bore``
-    is the piston bore (m), for stroke and displacement and the gas forces.
+    is the piston bore (m), for stroke and displacement and the gas forces. ``friction_static`` M_s and
+    ``friction_kinetic`` M_k ≤ M_s (N·m) are the dry friction of the shoes and hinge on θ
+    (docs/model.md#dry-friction); 0 without it.
 
     The gas cycle in the cylinders (docs/model.md#gas-forces), all absolute pressures in Pa:
     ``suction`` Ps, ``discharge`` Pd, ``crankcase`` Pc (None where a command solves for it),
@@ -42,6 +44,8 @@ class Design:
     n: int = 0
     mP: float = 0.0
     moment: float = 0.0
+    friction_static: float = 0.0
+    friction_kinetic: float = 0.0
     bore: float | None = None
     suction: float | None = None
     discharge: float | None = None
@@ -75,6 +79,11 @@ class Design:
     @property
     def has_followers(self) -> bool:
         return self.n > 0
+
+    @property
+    def has_friction(self) -> bool:
+        """True when dry friction acts on θ (the spec's [friction] table with a static moment above 0)."""
+        return self.friction_static > 0.0
 
     @property
     def has_gas(self) -> bool:

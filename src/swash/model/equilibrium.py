@@ -28,11 +28,11 @@ def parameter_value(d: Design, omega: float, name: str) -> float:
     return float(getattr(d, name))
 
 
-def coefficients(d: Design, omega: float, name: str) -> np.ndarray:
-    """The (5, 3) array a_ji of f(θ, p) for the parameter ``name`` (see module doc)."""
+def coefficients(d: Design, omega: float, name: str, edge: int = 0) -> np.ndarray:
+    """The (5, 3) array a_ji of f(θ, p) − σ M_s for the parameter ``name`` (see module doc; σ = ``edge``)."""
     if name not in SWEEPABLE:
         raise ValueError(unknown(name, SWEEPABLE))
-    return parameter_coefficients(d, omega, (name,))[:, :, 0]
+    return parameter_coefficients(d, omega, (name,), edge)[:, :, 0]
 
 
 class EquilibriumProblem:
@@ -48,9 +48,10 @@ class EquilibriumProblem:
         self.has_tan_terms = bool(np.any(self.a[2] != 0.0))
 
     @classmethod
-    def for_design(cls, d: Design, omega: float, name: str) -> EquilibriumProblem:
-        """f(θ, p) of the design; with a gas cycle f also holds −M_gas(θ; Pc) (:mod:`swash.model.gas_load`)."""
-        return cls(coefficients(d, omega, name), GasTerm(d, name) if d.has_gas else None)
+    def for_design(cls, d: Design, omega: float, name: str, edge: int = 0) -> EquilibriumProblem:
+        """f(θ, p) of the design; with a gas cycle f also holds −M_gas(θ; Pc) (:mod:`swash.model.gas_load`).
+        ``edge`` σ = ±1 gives f − σ M_s instead: an edge of the friction band (docs/model.md#dry-friction)."""
+        return cls(coefficients(d, omega, name, edge), GasTerm(d, name) if d.has_gas else None)
 
     def _g(self, x):
         return basis(x if isinstance(x, float) else np.asarray(x, dtype=float), 2)
@@ -160,6 +161,8 @@ class EquilibriumProblem:
             root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
             big = -0.5 * (c1 + np.copysign(root, c1))
             quadratic = c2 != 0.0
-            first = np.where(quadratic, big / np.where(quadratic, c2, 1.0), -c0 / c1)
+            linear = ~quadratic & (c1 != 0.0)  # c1 = c2 = 0: f does not depend on p (no curve p(θ) here)
+            first = np.where(quadratic, big / np.where(quadratic, c2, 1.0),
+                             np.where(linear, -c0 / np.where(linear, c1, 1.0), np.nan))
             second = np.where(quadratic & (big != 0.0), c0 / np.where(big != 0.0, big, 1.0), np.nan)
         return np.stack([np.fmin(first, second), np.where(np.isnan(second), np.nan, np.fmax(first, second))])

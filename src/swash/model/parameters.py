@@ -200,6 +200,11 @@ PARAMETERS: dict[str, Parameter] = {
            sweepable=False, varies=False, description="evaporating temperature (sets the suction pressure)"),
         _P("condensing", "temperature", "T_cond", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
            sweepable=False, varies=False, description="condensing temperature (sets the discharge pressure)"),
+        _P("friction_static", "moment", "M_s", "N·m", 1.0, 0.0, 1e9,
+           description="static dry-friction moment on theta (shoes and hinge: the plate sticks while the net moment "
+                       "stays within it)"),
+        _P("friction_kinetic", "moment", "M_k", "N·m", 1.0, 0.0, 1e9,
+           description="kinetic dry-friction moment on theta while the plate slides (at most the static one)"),
         *_loop_parameters(),
     )
 }
@@ -209,12 +214,14 @@ swash angle ``theta`` (the state, whose windows and stops the specs give)."""
 SWEEPABLE = tuple(name for name, p in PARAMETERS.items() if p.sweepable)
 """What `bifurcate --param` and the `map` axes accept."""
 VARIABLE = ("mG", "rho", "r", "l", "lambda", "c", "k", "theta_bar", "mP", "moment",
-            "crankcase", "suction", "discharge", "kappa", "clearance")
+            "crankcase", "suction", "discharge", "kappa", "clearance", "friction_static", "friction_kinetic")
 """The fields `tolerance` may vary; the order fixes each field's random stream (append only)."""
 DAL_PARAMETERS = tuple(name for name, p in PARAMETERS.items() if p.changes_dal)
 """The parameters Λδ depends on (eq. 12); ω, k, θ̄, M and m_P leave it unchanged."""
 GAS_FIELDS = ("suction", "discharge", "crankcase", "kappa", "clearance")
 """The gas-cycle fields of a design (the [gas] table); ``crankcase`` may be left to a command."""
+FRICTION_FIELDS = ("friction_static", "friction_kinetic")
+"""The dry-friction fields of a design (the [friction] table); 0 without one."""
 FOLLOWER_COUNT = (3, 1000)
 """The number of cam followers n, an integer: eq. 10's MP(θ) needs n >= 3."""
 

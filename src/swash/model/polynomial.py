@@ -74,22 +74,27 @@ class Poly:
         return self.c[:3, :3].copy()
 
 
-def _symbols(d: Design, omega: float | None, axes: tuple[str, ...]) -> dict[str, Poly]:
-    """Each design quantity as a polynomial in the axes (a λ axis sweeps l = λ r)."""
+def _symbols(d: Design, omega: float | None, axes: tuple[str, ...], edge: int = 0) -> dict[str, Poly]:
+    """Each design quantity as a polynomial in the axes (a λ axis sweeps l = λ r). ``edge`` σ = ±1 adds
+    σ M_s to the moment: the edges of the friction band, where f = σ M_s (docs/model.md#dry-friction)."""
     var = {name: Poly.var(i) for i, name in enumerate(axes)}
-    s = {name: var.get(name, Poly.const(getattr(d, name))) for name in ("mG", "rho", "r", "k", "theta_bar", "moment", "mP")}
+    names = ("mG", "rho", "r", "k", "theta_bar", "moment", "mP", "friction_static")
+    s = {name: var.get(name, Poly.const(getattr(d, name))) for name in names}
+    if edge:
+        s["moment"] = s["moment"] + float(edge) * s["friction_static"]
     s["l"] = var["lambda"] * s["r"] if "lambda" in var else var.get("l", Poly.const(d.l))
     s["w"] = var["omega"] * var["omega"] if "omega" in var else Poly.const((omega or 0.0) ** 2)
     return s
 
 
-def parameter_coefficients(d: Design, omega: float | None, axes: tuple[str, ...]) -> np.ndarray:
-    """The (5, 3, 3) array a[j, i, m]: f(θ; x, y) = Σ_j Σ_im a[j, i, m] x^i y^m g_j(θ) (eq. 10).
+def parameter_coefficients(d: Design, omega: float | None, axes: tuple[str, ...], edge: int = 0) -> np.ndarray:
+    """The (5, 3, 3) array a[j, i, m]: f(θ; x, y) − σ M_s = Σ_j Σ_im a[j, i, m] x^i y^m g_j(θ) (eq. 10).
 
     ``axes`` names one or two parameters (x, then y; with one, only m = 0 is used);
-    ``omega`` is the fixed speed when no axis is ω.
+    ``omega`` is the fixed speed when no axis is ω; ``edge`` σ is 0 for the equilibria themselves
+    and ±1 for the edges of the friction band (the kinetic moment enters no static moment).
     """
-    s = _symbols(d, omega, axes)
+    s = _symbols(d, omega, axes, edge)
     A, Bd, P0 = inertia_terms(s["mG"], s["rho"], s["r"], s["l"], d.delta, d.n, s["mP"])
     rows = moment_rows(s["w"], A, Bd, P0, s["k"], s["theta_bar"], s["moment"])
     return np.array([Poly.of(row).quadratic() for row in rows])

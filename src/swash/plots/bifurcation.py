@@ -10,6 +10,30 @@ from ..analyses.bifurcation import BifurcationDiagram
 from .common import PRACTICAL_RANGE_DEG, add_displacement_axis, axis_label, display_value, figure, plain, scale, symbol
 
 
+BAND_COLOR, BAND_ALPHA = "tab:orange", 0.22
+BAND_GRID = 400
+"""Grid cells per axis of the shading of the friction band (its edges are drawn from the traced curves)."""
+
+
+def _friction_band(ax, diagram: BifurcationDiagram, factor: float) -> None:
+    """Shade {(p, θ): |f(θ, p)| ≤ M_s} on a grid and draw the traced edges f = ±M_s."""
+    from ..model import EquilibriumProblem
+
+    d, name = diagram.design, diagram.param
+    problem = EquilibriumProblem.for_design(d, 0.0 if diagram.omega is None else diagram.omega, name)
+    p = np.linspace(*diagram.param_range, BAND_GRID)
+    th = np.linspace(*diagram.theta_range, BAND_GRID)
+    P, TH = np.meshgrid(p, th)
+    with np.errstate(all="ignore"):
+        f = np.asarray(problem.f(TH, P), dtype=float)
+    static = P if name == "friction_static" else d.friction_static
+    inside = np.where(np.isfinite(f) & (np.abs(f) <= static), 1.0, 0.0)
+    ax.contourf(P * factor, np.degrees(TH), inside, levels=[0.5, 1.5], colors=[BAND_COLOR], alpha=BAND_ALPHA,
+                zorder=0.5)
+    for e in diagram.band_edges:
+        ax.plot(e.param * factor, np.degrees(e.theta), color=BAND_COLOR, linewidth=0.9, zorder=1)
+
+
 def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[float, float] | None = None):
     """θ (deg) against the parameter: stable solid, unstable dashed, special points labelled.
 
@@ -34,6 +58,8 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[floa
                     linestyle="-" if stable else "--", linewidth=1.8 if stable else 1.3)
     for p in diagram.degenerate:
         ax.axvline(p * factor, color="tab:purple", linewidth=2.5, alpha=0.5, zorder=1)
+    if diagram.band_edges:
+        _friction_band(ax, diagram, factor)
     styles = {"fold": ("o", "k", "fold"), "branch_point": ("s", "tab:green", "branch point")}
     for i, sp in enumerate(diagram.special_points):
         marker, color, word = styles[sp.type]
@@ -58,9 +84,12 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[floa
 
     if diagram.degenerate:
         handles.append(Line2D([], [], color="tab:purple", linewidth=2.5, alpha=0.5, label="every θ an equilibrium"))
+    if diagram.band_edges:
+        handles.append(Patch(color=BAND_COLOR, alpha=BAND_ALPHA, label="friction band: the plate rests anywhere here"))
+        handles.append(Line2D([], [], color=BAND_COLOR, linewidth=0.9, label="band edge |f| = M_s"))
     handles.append(Patch(color="0.9", label=band_label))
     # below the axes, so that it hides no branch (those on the window's edge included)
-    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=len(handles), frameon=False)
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=min(len(handles), 4), frameon=False)
     x_lo, x_hi = diagram.param_range[0] * factor, diagram.param_range[1] * factor
     pad = 0.015 * (x_hi - x_lo) if diagram.degenerate else 0.0  # a degenerate line on an edge stays visible
     ax.set_xlim(x_lo - pad, x_hi + pad)
