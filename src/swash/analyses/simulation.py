@@ -105,6 +105,13 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+    holds: list = field(default_factory=list)
+    """(t_start, t_end, θ) where dry friction held the plate (its [friction] table)."""
+
+    @property
+    def stuck_time(self) -> float:
+        """How long dry friction held the plate in all [s]."""
+        return float(sum(b - a for a, b, _ in self.holds))
 
     @property
     def gas_load(self):
@@ -170,6 +177,8 @@ class Trajectory:
             "impacts": [{"t": i.t, "theta": i.q, "theta_dot_before": i.q_dot_before, "theta_dot_after": i.q_dot_after,
                          "stop": i.stop} for i in self.impacts],
             "sticking": [[a, b] for a, b in self.sticking],
+            "friction_holds": [{"t_start": a, "t_end": b, "theta": q} for a, b, q in self.holds],
+            "stuck_time": self.stuck_time if self.design.has_friction else None,
         }
 
 
@@ -287,6 +296,9 @@ def simulate(
     sticking_of: dict[int, list] = {}
     for j, a, b in res.sticking:
         sticking_of.setdefault(j, []).append((a, b))
+    holds_of: dict[int, list] = {}
+    for j, a, b, q in res.holds:
+        holds_of.setdefault(j, []).append((a, b, q))
     out = []
     for r, (key, th0) in enumerate(runs):
         d = designs[key]
@@ -306,7 +318,7 @@ def simulate(
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
         out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
                               sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
-                              "rodas" if stiff[r] else "dop853"))
+                              "rodas" if stiff[r] else "dop853", holds_of.get(r, [])))
     return out
 
 

@@ -69,9 +69,18 @@ def integrate_runs(designs, di, y0, y_end, profile, t_eval, rtol, atol, stop_row
         sub = PlateSystem(designs, di[rows], profile, forcing, phi0)
         res = integrate_batch(sub, (0.0, t_end), y0[rows], t_eval, rtol=rtol, atol=atol,
                               stops=_rows_of(stop_rows, rows), q_limit=(lo[rows], hi[rows]), progress=progress,
-                              method=method, max_step=max_step)
+                              method=method, max_step=max_step, friction=_friction_rows(designs, di[rows]))
         parts.append((rows, res))
     return merge(parts, len(y0)), stiff
+
+
+def _friction_rows(designs, di):
+    """The dry friction of each run (None when no design of the batch has any)."""
+    if not any(d.has_friction for d in designs):
+        return None
+    from ..numerics.integrate import Friction
+
+    return Friction(np.array([designs[i].friction_static for i in di]), np.array([designs[i].friction_kinetic for i in di]))
 
 
 def _rows_of(stops, rows):
@@ -93,7 +102,7 @@ def merge(parts, m: int):
     out = {name: np.empty(m, dtype=getattr(first, name).dtype) for name in ("n_valid", "t_final", "status", "nsteps",
                                                                           "nrejected")}
     y_final = np.empty((m, first.y_final.shape[1]))
-    message, impacts, sticking = [""] * m, [], []
+    message, impacts, sticking, holds, reversals = [""] * m, [], [], [], []
     for rows, res in parts:
         y[rows], y_final[rows] = res.y, res.y_final
         for name in out:
@@ -102,6 +111,9 @@ def merge(parts, m: int):
             message[r] = text
         impacts += [type(i)(int(rows[i.trajectory]), i.t, i.q, i.q_dot_before, i.q_dot_after, i.stop) for i in res.impacts]
         sticking += [(int(rows[j]), a, b) for j, a, b in res.sticking]
+        holds += [(int(rows[j]), a, b, q) for j, a, b, q in res.holds]
+        reversals += [(int(rows[j]), a, q) for j, a, q in res.reversals]
     impacts.sort(key=lambda i: (i.trajectory, i.t))
     return BatchResult(t=first.t, y=y, message=message, impacts=impacts, sticking=sorted(sticking),
-                       nfev=sum(res.nfev for _, res in parts), y_final=y_final, **out)
+                       nfev=sum(res.nfev for _, res in parts), y_final=y_final, holds=sorted(holds),
+                       reversals=sorted(reversals), **out)

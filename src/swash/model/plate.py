@@ -126,6 +126,14 @@ class PlateSystem:
         return bool(self.speed.constant_speed) and not self.cycle
 
     @property
+    def inertia(self, t, y, idx):
+        """(M2, dM2/dθ): M2(θ) = A + 3 MP0 sec⁴θ of eq. 10, and 12 MP0 sec⁴θ tan θ (dry friction's q'')."""
+        c = self._coef(idx)
+        t_ = np.tan(y[:, 0])
+        sec4 = (1.0 + t_ * t_) ** 2
+        return c.A + 3.0 * c.P0 * sec4, 12.0 * c.P0 * sec4 * t_
+
+    @property
     def step_limit(self):
         """The longest step of each row, with the cycle forcing (None without: f has no kinks in t)."""
         return self._time_to_next_kink if self.cycle else None

@@ -1,4 +1,5 @@
-"""Mechanical stops and a limit on component 0 of a batch: impacts, sticking, release.
+"""Mechanical stops and a limit on component 0 of a batch: impacts, sticking, release (and the resting
+rows of dry friction, :mod:`.friction`, which share the probing).
 
 Crossings of a stop (or of a limit) are located on the stepper's dense output by
 multisection to below one ulp. An impact maps q' → −e q'; the row comes to rest on the
@@ -101,7 +102,7 @@ class StopEvents:
         self.has_events = (np.isfinite(self.lo) | np.isfinite(self.hi) | np.isfinite(self.limit_lo)
                            | np.isfinite(self.limit_hi))
         self.stuck = np.zeros(m, dtype=bool)
-        self.side = np.zeros(m)  # +1 resting on lo, -1 resting on hi
+        self.side = np.zeros(m)  # +1 resting on lo, -1 resting on hi, 0 held by dry friction
         self.h_probe = np.zeros(m)  # probe interval of resting rows
         self.stick_start = np.zeros(m)
         self.impact_log: list[tuple[np.ndarray, ...]] = []  # arrays of impact calls
@@ -209,6 +210,8 @@ class StopEvents:
         v_after[rest] = 0.0
         b.y[idx, 1] = v_after
         b.f[idx] = f_rest
+        if b.friction is not None:
+            b.friction.s.slide[idx] = np.sign(v_after)
         moving = v_after != 0.0
         if moving.any():
             b.f[idx[moving]] = b.call(t[moving], b.y[idx[moving]], idx[moving])
@@ -216,7 +219,7 @@ class StopEvents:
         self.stick(idx[rest], side)
 
     def stick(self, idx, side):
-        """Rows idx start resting on the lo (side +1) or hi (side -1) stop."""
+        """Rows idx start resting on the lo (side +1) or hi (side -1) stop, or held by dry friction (side 0)."""
         self.stuck[idx] = True
         self.h_probe[idx] = self.b.h_abs[idx]
         self.side[idx] = side
@@ -251,10 +254,19 @@ class StopEvents:
         b.t[idx] = t_stop
 
         out = idx[rows]
-        self.sticking += [(int(i), float(self.stick_start[i]), float(b.t[i])) for i in out]
+        self._close(out, b.t[out], rest[rows])
         self.stuck[out] = False
         if out.size:
+            if b.friction is not None:
+                b.friction.release(out, self.side[out], b.t[out], rest[rows])
             b.f[out] = b.call(b.t[out], rest[rows], out)
+
+    def _close(self, idx, t_end, rest) -> None:
+        """Log the resting intervals of rows idx ending at t_end: on a stop, or held by friction."""
+        held = self.side[idx] == 0.0
+        self.sticking += [(int(i), float(self.stick_start[i]), float(t)) for i, t in zip(idx[~held], t_end[~held])]
+        if held.any():
+            self.b.friction.close(idx[held], self.stick_start[idx[held]], t_end[held], rest[held])
 
     def _pressing(self, idx):
         """times (j, n) -> how hard resting rows idx are pressed into their stop.
@@ -262,8 +274,11 @@ class StopEvents:
         Negative values mean the acceleration points away from the stop.
         """
         side, rest = self.side[idx], self.b.y[idx]
+        friction = self.b.friction
 
         def value(times):
+            if friction is not None:
+                return friction.pressing(idx, side, times, rest)
             n = times.shape[1]
             accel = self.b.call(times.ravel(), np.repeat(rest, n, axis=0), np.repeat(idx, n))
             return -side[:, None] * accel[:, 1].reshape(times.shape)
@@ -272,7 +287,8 @@ class StopEvents:
 
     def finish(self, idx, t_end: float) -> None:
         """Rows idx reached t_end: close their resting intervals."""
-        self.sticking += [(int(i), float(self.stick_start[i]), t_end) for i in idx[self.stuck[idx]]]
+        resting = idx[self.stuck[idx]]
+        self._close(resting, np.full(resting.size, t_end), self.b.y[resting])
 
     def impacts(self) -> list[Impact]:
         """The logged impacts, by trajectory and time."""

@@ -12,13 +12,14 @@ and release once it reverses.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .dop853 import Dop853
 from .events import STATUS_LIMIT, Impact, StopEvents, Stops
+from .friction import Friction, FrictionEvents, WithFriction
 
 SAFETY = 0.9  # step size control, as scipy's RungeKutta solvers
 MIN_FACTOR = 0.2
@@ -29,7 +30,8 @@ PROGRESS_STEP = 0.01  # report progress in steps of 1 % of the work
 STATUS_FAILED = -1
 STATUS_FINISHED = 0
 
-__all__ = ["STATUS_FAILED", "STATUS_FINISHED", "STATUS_LIMIT", "BatchResult", "Impact", "Stops", "integrate_batch"]
+__all__ = ["STATUS_FAILED", "STATUS_FINISHED", "STATUS_LIMIT", "BatchResult", "Friction", "Impact", "Stops",
+           "integrate_batch"]
 
 
 @dataclass
@@ -52,6 +54,8 @@ class BatchResult:
     nsteps: np.ndarray  # (m,) accepted steps
     nrejected: np.ndarray  # (m,) rejected steps
     y_final: np.ndarray  # (m, d) the state at t_final (an event's exact state, not a grid sample)
+    holds: list = field(default_factory=list)  # (trajectory, t_start, t_end, q): stuck by dry friction
+    reversals: list = field(default_factory=list)  # (trajectory, t, q): q' through 0 without sticking
 
     @property
     def success(self) -> bool:
@@ -72,6 +76,7 @@ def integrate_batch(
     max_step: float = np.inf,
     progress: Callable[[float], object] | None = None,
     method: str = "dop853",
+    friction: Friction | None = None,
 ) -> BatchResult:
     """Integrate m independent trajectories y' = f(t, y) of a system (:mod:`.system`) with DOP853, or
     with the L-stable RODAS of :mod:`.rosenbrock` for stiff ones (``method="rodas"``: it uses the
@@ -84,7 +89,15 @@ def integrate_batch(
     leaves [lo, hi]) ends with status 1. ``progress(fraction)`` is called now and then. The system's
     ``step_limit(t, y, idx)`` (j,), where it has one, is the longest step each row may take from
     (t, y): a step that would pass it ends exactly there (where the right-hand side has a kink, say).
+    ``friction`` adds dry friction on the mechanical pair (:mod:`.friction`; the system must give its
+    ``inertia(t, y, idx)`` → (M2, dM2/dq)): the result's ``holds`` and ``reversals`` log where rows stuck
+    and where q' passed through zero.
     """
+    m = np.shape(y0)[0]
+    if friction is not None and np.any(np.asarray(friction.static) > 0.0):
+        system = WithFriction(system, friction, m)
+    else:
+        friction = None
     if method == "dop853":
         stepper = Dop853()
     elif method == "rodas":
@@ -95,7 +108,7 @@ def integrate_batch(
     else:
         raise ValueError(f"unknown method {method!r}; 'dop853' or 'rodas'")
     batch = _Batch(system.rhs, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, stepper,
-                   getattr(system, "step_limit", None))
+                   getattr(system, "step_limit", None), system if friction is not None else None)
     batch.run(progress)
     return batch.result()
 
@@ -112,7 +125,8 @@ def _check_grid(t0: float, t_end: float, y0: np.ndarray, t_eval: np.ndarray) -> 
 class _Batch:
     """The state of all trajectories and the step loop; stops are a collaborator (``events``)."""
 
-    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, method, step_limit=None):
+    def __init__(self, fun, t_span, y0, t_eval, rtol, atol, stops, q_limit, max_step, method, step_limit=None,
+                 friction_system=None):
         self.step_limit = step_limit
         self.t0, self.t_end = float(t_span[0]), float(t_span[1])
         y0 = np.array(y0, dtype=float)
@@ -126,6 +140,7 @@ class _Batch:
         self.max_step = float(max_step)
         self.method = method
         self.events = StopEvents(self, stops, q_limit, y0)
+        self.friction = None if friction_system is None else FrictionEvents(self, friction_system, np.asarray(y0))
 
         every = np.arange(m)
         self.t = np.full(m, self.t0)
@@ -143,6 +158,8 @@ class _Batch:
         self.next_out = np.zeros(m, dtype=int)
         self.y_out = np.empty((m, d, self.t_eval.size))
         self.events.start()
+        if self.friction is not None:
+            self.friction.start(every[self.running])
 
     def call(self, t, y, idx):
         """Evaluate fun on rows idx, counting calls."""
@@ -224,10 +241,13 @@ class _Batch:
         self.t[idx], self.y[idx], self.f[idx] = t_new, y_new, f_new
         sampled = np.searchsorted(self.t_eval, t_new, side="right") > self.next_out[idx]
         near = self.events.may_cross(idx, t_new - t, y, f, y_new, f_new)
-        dense = sampled | near
+        turning = (self.friction.may_reverse(idx, t_new - t, y, f, y_new, f_new) if self.friction is not None
+                   else np.zeros(len(idx), dtype=bool))
+        dense = sampled | near | turning
         if not dense.any():
             return
-        idx, t, y, t_new, y_new, near = idx[dense], t[dense], y[dense], t_new[dense], y_new[dense], near[dense]
+        idx, t, y, t_new, y_new = idx[dense], t[dense], y[dense], t_new[dense], y_new[dense]
+        near, turning = near[dense], turning[dense]
         h = t_new - t
         F = self.method.dense(self.call, self.method.select(work, dense), idx, t, y, y_new, h)
         y_old = np.ascontiguousarray(y.T)
@@ -236,6 +256,7 @@ class _Batch:
         crossed, x = self.events.locate(idx, F[:, 0], y[:, 0], interpolate, near)
         t_stop = t_new.copy()
         t_stop[crossed] = np.minimum(t[crossed] + x * h[crossed], t_new[crossed])
+        reversed_ = self._reversals(idx, t, h, F, y_old, turning, t_stop)
 
         def values(rows, counts, tk):
             u = (tk - np.repeat(t[rows], counts)) / np.repeat(h[rows], counts)
@@ -243,9 +264,31 @@ class _Batch:
             return interpolate(F_rows, np.repeat(y_old[:, rows], counts, axis=1), u)
 
         self.sample(idx, t_stop, values)
+        if reversed_.size:  # a reversal before any stop in its step: that step ends at the reversal
+            crossed, x = crossed[~np.isin(crossed, reversed_)], x[~np.isin(crossed, reversed_)]
+            u = (t_stop[reversed_] - t[reversed_]) / h[reversed_]
+            self.friction.handle(idx[reversed_], t_stop[reversed_], interpolate(F[:, :, reversed_], y_old[:, reversed_], u).T)
         if crossed.size:
             y_event = interpolate(F[:, :, crossed], y_old[:, crossed], x).T
             self.events.handle(idx[crossed], t_stop[crossed], y_event)
+
+    def _reversals(self, idx, t, h, F, y_old, turning, t_stop):
+        """The positions (in idx) of the steps that end at a reversal of q' (dry friction, :mod:`.friction`),
+        earlier than their stop crossing if any; t_stop is moved there. A reversal that changes nothing
+        (no stick, no kinetic moment) only flips the row's sign."""
+        if self.friction is None or not turning.any():
+            return np.empty(0, dtype=int)
+        rows, xr = self.friction.locate(idx, F[:, 1], y_old[1], self.method.interpolate, turning)
+        if rows.size == 0:
+            return rows
+        t_rev = np.minimum(t[rows] + xr * h[rows], t_stop[rows])
+        earlier = t_rev < t_stop[rows]
+        rows, t_rev, xr = rows[earlier], t_rev[earlier], xr[earlier]
+        y_rev = self.method.interpolate(F[:, :, rows], y_old[:, rows], xr).T
+        ends = self.friction.decide(idx[rows], t_rev, y_rev)
+        rows = rows[ends]
+        t_stop[rows] = t_rev[ends]
+        return rows
 
     def sample(self, idx, t_stop, values):
         """Store samples of rows idx at the grid times up to t_stop not yet stored.
@@ -299,6 +342,8 @@ class _Batch:
             message=self.message,
             impacts=self.events.impacts(),
             sticking=sorted(self.events.sticking),
+            holds=sorted(self.friction.holds) if self.friction is not None else [],
+            reversals=sorted(self.friction.reversal_log) if self.friction is not None else [],
             nfev=self.nfev,
             nsteps=self.nsteps,
             nrejected=self.nrejected,

@@ -22,7 +22,9 @@ Optional (absent where a system does not need it):
 - ``dfdt(t, y, idx)`` → (j, d): ∂f/∂t of a non-autonomous system (the stiff integrator needs it);
 - ``step_limit(t, y, idx)`` → (j,): the longest step each row may take from (t, y), where f has a
   kink ahead (the integrators end a step there);
-- ``mechanical``: the indices (q, q') of a position and its velocity, on which stops act;
+- ``mechanical``: the indices (q, q') of a position and its velocity, on which stops act, and
+  ``inertia(t, y, idx)`` → (M2, dM2/dq), (j,) each: the inertia that turns a moment on q into q''
+  (dry friction on the pair, :mod:`.friction`, needs it);
 - ``point(row)`` → (fun, jac, switches): one row in plain floats for the small-system integrator, as
   :class:`PointFunctions` holds them (:func:`point_functions` wraps the batch form when a system has none);
 - ``outputs``, ``output(t, y, idx)`` → (j, k), ``output_jac(t, y, idx)`` → (j, k, d) and
@@ -80,6 +82,8 @@ class FunctionSystem:
     step_limit: Callable | None = None
     states: tuple[str, ...] = ("q", "q_dot")
     autonomous: bool = False
+    inertia: Callable | None = None
+    """(t, y, idx) -> (M2, dM2/dq) of the mechanical pair, for dry friction (:mod:`.friction`)."""
 
     def rhs(self, t: Array, y: Array, idx: Array) -> Array:
         return self.fun(t, y, idx)

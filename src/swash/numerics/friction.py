@@ -1,0 +1,162 @@
+"""Dry (Coulomb) friction on the mechanical pair (q, q') of a batch: sliding, reversal, sticking, release.
+
+A row slides with a sign s = ±1 (the direction of q'), and the kinetic moment M_k adds
+−s M_k / M2(q) to q'' (M2: the system's ``inertia``), s held fixed over a step so that every
+step integrates a smooth right-hand side. Where q' reaches 0 (located on the dense output, the
+step ending there) the net moment at rest N = M2 · q''(t, (q, 0)) without friction decides:
+|N| ≤ M_s and the row sticks (q' = 0 exactly, q held) until |N(t)| exceeds M_s, when it slides
+off with s = sign(N); |N| > M_s and it reverses with s = sign(N). A reversal with M_k = 0 does
+not change the right-hand side, so it does not end the step either. Rows resting on a stop
+leave it when N points away from it by more than M_s. Nothing here knows the swash plate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Friction:
+    """Static and kinetic dry-friction moments on the mechanical pair: arrays (m,) or scalars, M_k ≤ M_s."""
+
+    static: np.ndarray | float = 0.0
+    kinetic: np.ndarray | float = 0.0
+
+
+class WithFriction:
+    """The system with its kinetic friction added, s per row from the shared ``slide`` array; ``free``
+    is the system without it (the moment at rest that decides sticking)."""
+
+    def __init__(self, system, friction: Friction, m: int):
+        self.free = system
+        self.static = np.broadcast_to(np.asarray(friction.static, dtype=float), (m,)).copy()
+        self.kinetic = np.broadcast_to(np.asarray(friction.kinetic, dtype=float), (m,)).copy()
+        if np.any(self.static < 0.0) or np.any(self.kinetic < 0.0) or np.any(self.kinetic > self.static):
+            raise ValueError("friction needs 0 <= kinetic <= static")
+        self.slide = np.zeros(m)
+        self.states = system.states
+        self.autonomous = getattr(system, "autonomous", False)
+        self.dfdt = getattr(system, "dfdt", None)
+        self.step_limit = getattr(system, "step_limit", None)
+
+    def _term(self, t, y, idx):
+        """−s M_k / M2 and its q-derivative s M_k M2' / M2² for rows idx."""
+        m2, dm2 = self.free.inertia(t, y, idx)
+        force = self.slide[idx] * self.kinetic[idx]
+        return -force / m2, force * dm2 / (m2 * m2)
+
+    def rhs(self, t, y, idx):
+        out = np.array(self.free.rhs(t, y, idx), dtype=float)
+        out[:, 1] += self._term(t, y, idx)[0]
+        return out
+
+    def jac(self, t, y, idx):
+        out = np.array(self.free.jac(t, y, idx), dtype=float)
+        out[:, 1, 0] += self._term(t, y, idx)[1]
+        return out
+
+    def net_moment(self, t, y, idx):
+        """N = M2 q''(t, (q, 0)) without friction: the moment that sets a resting row in motion."""
+        rest = np.array(y, dtype=float)
+        rest[:, 1] = 0.0
+        return self.free.inertia(t, rest, idx)[0] * np.asarray(self.free.rhs(t, rest, idx), dtype=float)[:, 1]
+
+
+class FrictionEvents:
+    """Reversal and sticking of the rows of one batch (module doc); works with its stops' resting rows."""
+
+    def __init__(self, batch, system: WithFriction, y0: np.ndarray):
+        self.b, self.s = batch, system
+        self.active = self.s.static > 0.0
+        self.s.slide[:] = np.sign(y0[:, 1])
+        self.holds: list[tuple[int, float, float, float]] = []
+        """(trajectory, t_start, t_end, q): where and how long a row stuck by friction."""
+        self.reversal_log: list[tuple[int, float, float]] = []
+        """(trajectory, t, q): where q' passed through 0 without sticking."""
+
+    def start(self, every: np.ndarray) -> None:
+        """Rows at rest that the static moment holds stick; the others slide off in the direction of N."""
+        b, ev = self.b, self.b.events
+        rest = every[self.active & (b.y[:, 1] == 0.0) & ~ev.stuck]
+        if rest.size == 0:
+            return
+        N = self.s.net_moment(b.t[rest], b.y[rest], rest)
+        held = np.abs(N) <= self.s.static[rest]
+        self.s.slide[rest] = np.where(held, 0.0, np.sign(N))
+        ev.stick(rest[held], 0.0)
+        moving = rest[~held]
+        if moving.size:
+            b.f[moving] = b.call(b.t[moving], b.y[moving], moving)
+
+    def may_reverse(self, idx, h, y, f, y_new, f_new) -> np.ndarray:
+        """Rows idx whose accepted step may take q' through 0: sliding rows with friction whose q' changes
+        sign, or comes within the step's reach h |q''| of 0 at either end."""
+        rows = self.active[idx] & (self.s.slide[idx] != 0.0)
+        if not rows.any():
+            return rows
+        s = self.s.slide[idx]
+        reach = h * np.maximum(np.abs(f[:, 1]), np.abs(f_new[:, 1]))
+        return rows & ((s * y_new[:, 1] <= reach) | (s * y[:, 1] <= reach))
+
+    def locate(self, idx, Fv, v_old, interpolate, near) -> tuple[np.ndarray, np.ndarray]:
+        """Positions in idx of the steps in which s q' turns negative, and x in (0, 1] of the first time."""
+        from .events import _narrow, _nodes, _refine
+
+        rows = np.flatnonzero(near)
+        if rows.size == 0:
+            return rows, np.empty(0)
+
+        def gap(sub):
+            s, F, v = self.s.slide[idx[sub], None], Fv[:, sub, None], v_old[sub, None]
+            return lambda x: s * interpolate(F, v, x)
+
+        x = _nodes(np.zeros(rows.size), np.ones(rows.size))
+        g = gap(rows)(x)
+        hit = (g < 0).any(axis=1)
+        if not hit.any():
+            return rows[hit], np.empty(0)
+        left, right = _narrow(x[hit], g[hit], 0.0)
+        return rows[hit], _refine(gap(rows[hit]), left, right)
+
+    def decide(self, idx, t, y) -> np.ndarray:
+        """At a reversal of rows idx (times t, states y there): True where the step must end there (the row
+        sticks, or the kinetic moment changes sides); the sign of the others flips in place."""
+        N = self.s.net_moment(t, y, idx)
+        stick = np.abs(N) <= self.s.static[idx]
+        flip = ~stick
+        self.s.slide[idx[flip]] = np.sign(N[flip])
+        self.reversal_log += [(int(i), float(tk), float(q)) for i, tk, q in zip(idx[flip], t[flip], y[flip, 0])]
+        return stick | (self.s.kinetic[idx] > 0.0)
+
+    def handle(self, idx, t, y) -> None:
+        """Rows idx reached q' = 0 at times t, states y, and their step ended there."""
+        b = self.b
+        b.t[idx], b.y[idx] = t, y
+        b.y[idx, 1] = 0.0
+        N = self.s.net_moment(b.t[idx], b.y[idx], idx)
+        stick = np.abs(N) <= self.s.static[idx]
+        self.s.slide[idx[stick]] = 0.0
+        b.events.stick(idx[stick], 0.0)
+        moving = idx[~stick]
+        if moving.size:
+            b.f[moving] = b.call(b.t[moving], b.y[moving], moving)
+
+    def pressing(self, idx, side, times, rest) -> np.ndarray:
+        """How firmly resting rows idx are held at the times (j, n): M_s − |N| for a friction hold (side 0),
+        M_s − side N on a stop; negative: the row moves."""
+        n = times.shape[1]
+        rows = np.repeat(idx, n)
+        N = self.s.net_moment(times.ravel(), np.repeat(rest, n, axis=0), rows).reshape(times.shape)
+        Ms = self.s.static[idx, None]
+        return np.where(side[:, None] == 0.0, Ms - np.abs(N), Ms - side[:, None] * N)
+
+    def release(self, idx, side, t, rest) -> None:
+        """Rows idx leave their rest at times t: they slide in the direction of N (away from a stop)."""
+        N = self.s.net_moment(t, rest, idx)
+        self.s.slide[idx] = np.where(side == 0.0, np.sign(N), side)
+
+    def close(self, idx, t_start, t_end, rest) -> None:
+        """Log the friction holds of rows idx ending at t_end."""
+        self.holds += [(int(i), float(a), float(b_), float(q)) for i, a, b_, q in zip(idx, t_start, t_end, rest[:, 0])]
