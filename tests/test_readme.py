@@ -117,6 +117,13 @@ EXPECTED = {
     'loop hunts"': [r"hopf .* 2210\.65 rpm .* 14\.8282 .* 11\.39 Hz", "the loop hunts"],
     "swash bifurcate configs/compressor.toml --param crankcase --range 3bar:15bar --omega 8000rpm --theta 0deg:60deg "
     "--out out/pc": [r"fold .* 5\.73505 bar .* 23\.78", "file out/pc/branches.csv: branch,crankcase,theta,stable"],
+    "swash check configs/compressor_friction.toml": [
+        r"PASS", r"anywhere in 14\.33°-16\.78° at ω_min", r"anywhere in 12\.94°-15\.69° at ω_max"],
+    "swash control configs/compressor_friction.toml --out out/control-friction": [
+        r"CONTROLLABLE", r"600 rpm: 0\.3966-0\.3185 bar", "file out/control-friction/control.csv: omega,theta"],
+    "swash bifurcate configs/compressor_friction.toml --param crankcase --omega 3000rpm --theta 0deg:40deg "
+    "--range 3bar:12bar --out out/pc-friction": [
+        r"1 branch", "file out/pc-friction/branches.csv: branch,crankcase,theta,stable"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
         r"fold curves .* 1 ", "file out/compressor-map/folds.csv: curve,crankcase,omega,theta"],
 }

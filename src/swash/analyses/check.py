@@ -59,9 +59,18 @@ class CheckResult:
     margin: float | None
     min_stiffness: float | None
     return_speed: float | None
+    band_at_min: tuple[float, float] | None = None
+    """With dry friction: [θ_lo, θ_hi] where the plate can rest at omega_min (the band |f| ≤ M_s about
+    the operating branch), and at omega_max; None without friction (or where an edge has no angle)."""
+    band_at_max: tuple[float, float] | None = None
+    band_edge: int | None = None
+    """Which edge of the friction band failed the check (−1: f = −M_s, +1: f = +M_s), None otherwise."""
 
     def as_dict(self) -> dict:
-        return dict(self.__dict__)
+        out = dict(self.__dict__)
+        for key in ("band_at_min", "band_at_max"):
+            out[key] = None if out[key] is None else list(out[key])
+        return out
 
 
 @dataclass(frozen=True)
@@ -161,14 +170,57 @@ def _check_block(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
     }
 
 
-def check_arrays(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
-    """The envelope check for every design in C (see module doc); arrays of results."""
-    out = {key: [] for key in CheckResult.__dataclass_fields__}
+SMOOTH_FIELDS = ("passed", "reason", "fail_speed", "fail_theta", "theta_at_min", "theta_at_max", "critical_type",
+                 "critical_speed", "critical_theta", "margin", "min_stiffness", "return_speed")
+"""The fields of :class:`CheckResult` that every design has (the friction band's come after them)."""
+
+
+def _smooth_arrays(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
+    out: dict[str, list] = {key: [] for key in SMOOTH_FIELDS}
     for start in range(0, len(C), CHUNK):
         part = _check_block(C.take(slice(start, start + CHUNK)), env)
         for key in out:
             out[key].append(part[key])
     return {key: np.concatenate(v) for key, v in out.items()}
+
+
+def check_arrays(C: Coefficients, env: Envelope) -> dict[str, np.ndarray]:
+    """The envelope check for every design in C (see module doc); arrays of results.
+
+    With dry friction the plate rests anywhere in the band |f| ≤ M_s about the operating branch: the
+    band's edges are the operating branches of the designs with the moment M ∓ M_s (f = ±M_s), checked
+    the same way. A design passes when its branch and both edges pass (the whole band inside the
+    window); the band at omega_min and omega_max is [θ_lo, θ_hi] of the edges; the hysteresis widens
+    to the earliest fold (``critical_speed``) and the lowest return of the three
+    (docs/model.md#dry-friction)."""
+    res = _smooth_arrays(C, env)
+    nan = np.full(len(C), np.nan)
+    res |= {"band_at_min_lo": nan, "band_at_min_hi": nan, "band_at_max_lo": nan, "band_at_max_hi": nan,
+            "band_edge": np.zeros(len(C), dtype=int)}
+    if C.Ms is None:
+        return res
+    rubbing = C.Ms > 0.0
+    lo, hi = (_smooth_arrays(C.band_edge(sign), env) for sign in (-1, 1))
+    for key in ("min", "max"):
+        a, b = lo[f"theta_at_{key}"], hi[f"theta_at_{key}"]
+        with np.errstate(invalid="ignore"):
+            res[f"band_at_{key}_lo"] = np.where(rubbing, np.minimum(a, b), np.nan)
+            res[f"band_at_{key}_hi"] = np.where(rubbing, np.maximum(a, b), np.nan)
+    # the first failure of the three (the smooth branch on ties): the design fails where its band first does
+    fails = np.stack([np.where(r["passed"], np.inf, np.nan_to_num(r["fail_speed"], nan=np.inf)) for r in (res, lo, hi)])
+    pick = np.where(rubbing, np.argmin(fails, axis=0), 0)
+    for key in ("reason", "fail_speed", "fail_theta"):
+        res[key] = np.choose(pick, [res[key], lo[key], hi[key]])
+    res["passed"] = res["passed"] & (~rubbing | (lo["passed"] & hi["passed"]))
+    res["band_edge"] = np.choose(pick, [0, -1, 1])
+    crit = np.stack([np.nan_to_num(r["critical_speed"], nan=np.inf) for r in (res, lo, hi)])
+    pick = np.argmin(crit, axis=0)
+    for key in ("critical_type", "critical_speed", "critical_theta", "margin"):
+        choice = np.choose(pick, [res[key], lo[key], hi[key]])
+        res[key] = np.where(rubbing, choice, res[key])
+    res["return_speed"] = np.where(rubbing, np.fmin(np.fmin(res["return_speed"], lo["return_speed"]),
+                                                    hi["return_speed"]), res["return_speed"])
+    return res
 
 
 def passes(C: Coefficients, env: Envelope) -> np.ndarray:
@@ -177,15 +229,23 @@ def passes(C: Coefficients, env: Envelope) -> np.ndarray:
 
 
 def check(designs: list[Design], env: Envelope) -> list[CheckResult]:
-    """The envelope check of each design (vectorised; see module doc). Needs k > 0 (callers check)."""
+    """The envelope check of each design (vectorised; see :func:`check_arrays`). Needs k > 0 (callers check)."""
     res = check_arrays(Coefficients.of(designs), env)
     columns = []
-    for key in CheckResult.__dataclass_fields__:
+    for key in SMOOTH_FIELDS:
         values = res[key].tolist()  # Python bools, strings (or None) and floats
         if key not in ("passed", "reason", "critical_type"):
             values = [v if math.isfinite(v) else None for v in values]
         columns.append(values)
-    return [CheckResult(*row) for row in zip(*columns)]
+    out = []
+    for i, row in enumerate(zip(*columns)):
+        bands = [_band(res[f"band_at_{key}_lo"][i], res[f"band_at_{key}_hi"][i]) for key in ("min", "max")]
+        out.append(CheckResult(*row, *bands, int(res["band_edge"][i]) or None))
+    return out
+
+
+def _band(a: float, b: float) -> tuple[float, float] | None:
+    return (float(a), float(b)) if math.isfinite(a) and math.isfinite(b) else None
 
 
 def failure_words(doc: dict) -> str:
@@ -198,8 +258,10 @@ def failure_words(doc: dict) -> str:
     if doc["critical_type"] == "fold" and critical is not None and critical < doc["envelope"]["omega_min"]:
         return (f"no operating equilibrium at {at}: the branch folded at {critical / RPM:.6g} rpm "
                 f"(θ = {math.degrees(doc['critical_theta']):.4g}°), below the envelope")
+    edge = (f" on the friction band's {'lower' if doc.get('band_edge') == -1 else 'upper'} edge (f = "
+            f"{'-' if doc.get('band_edge') == -1 else '+'}M_s)") if doc.get("band_edge") else ""
     return {
-        "fold": f"fold at {at} ({angle}): the plate jumps",
-        "loses_stability": f"loses stability at {at} (branch point at {angle})",
-        "leaves_window": f"leaves the window at {at} ({angle})",
-    }.get(doc["reason"], f"outside the window at {at} ({angle})")
+        "fold": f"fold at {at} ({angle}){edge}: the plate jumps",
+        "loses_stability": f"loses stability at {at} (branch point at {angle}){edge}",
+        "leaves_window": f"leaves the window at {at} ({angle}){edge}",
+    }.get(doc["reason"], f"outside the window at {at} ({angle}){edge}")

@@ -107,6 +107,8 @@ class Trajectory:
     integrator: str = "dop853"
     holds: list = field(default_factory=list)
     """(t_start, t_end, θ) where dry friction held the plate (its [friction] table)."""
+    reversals: list = field(default_factory=list)
+    """(t, θ) where θ' passed through 0 without the plate sticking (dry friction)."""
 
     @property
     def stuck_time(self) -> float:
@@ -179,6 +181,7 @@ class Trajectory:
             "sticking": [[a, b] for a, b in self.sticking],
             "friction_holds": [{"t_start": a, "t_end": b, "theta": q} for a, b, q in self.holds],
             "stuck_time": self.stuck_time if self.design.has_friction else None,
+            "reversals": len(self.reversals) if self.design.has_friction else None,
         }
 
 
@@ -299,6 +302,9 @@ def simulate(
     holds_of: dict[int, list] = {}
     for j, a, b, q in res.holds:
         holds_of.setdefault(j, []).append((a, b, q))
+    reversals_of: dict[int, list] = {}
+    for j, a, q in res.reversals:
+        reversals_of.setdefault(j, []).append((a, q))
     out = []
     for r, (key, th0) in enumerate(runs):
         d = designs[key]
@@ -318,7 +324,7 @@ def simulate(
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
         out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
                               sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
-                              "rodas" if stiff[r] else "dop853", holds_of.get(r, [])))
+                              "rodas" if stiff[r] else "dop853", holds_of.get(r, []), reversals_of.get(r, [])))
     return out
 
 

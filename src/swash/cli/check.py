@@ -79,6 +79,12 @@ def show(docs: list[dict]) -> None:
         )
     show_table(table)
     for r in docs:
+        for key, at in (("band_at_min", "ω_min"), ("band_at_max", "ω_max")):
+            if r.get(key) is not None:
+                lo, hi = r[key]
+                say(f"{cell(r['name'] or r['file'])}: dry friction holds the plate anywhere in "
+                    f"{math.degrees(lo):.4g}°-{math.degrees(hi):.4g}° at {at}")
+    for r in docs:
         for field, sug in (r.get("suggestions") or {}).items():
             who = r["name"] or r["file"]
             if sug is None:

@@ -65,7 +65,8 @@ def failure_text(r) -> str:
         return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
     d = r.design
     side = "above Pd" if f.crankcase >= d.discharge else "below Ps"
-    return f"unreachable at {at}: the needed Pc is {side} ({d.suction / BAR:.4g}-{d.discharge / BAR:.4g} bar)"
+    which = "an edge of the friction band Pc ± ΔPc is" if f.reason == "band_unreachable" else "the needed Pc is"
+    return f"unreachable at {at}: {which} {side} ({d.suction / BAR:.4g}-{d.discharge / BAR:.4g} bar)"
 
 
 def show(r) -> None:
@@ -93,6 +94,11 @@ def show(r) -> None:
                       ", ".join(f"{math.degrees(f.theta):.4g}°, {f.crankcase / BAR:.6g}"
                                 + (" (corner)" if f.kind == "corner" else "") for f in folds) or "-")
     show_table(table)
+    if r.design.has_friction:
+        widths = ", ".join(f"{k.omega / RPM:.6g} rpm: {2 * k.band_half_width[0] / BAR:.4g}-"
+                           f"{2 * k.band_half_width[-1] / BAR:.4g} bar" for k in r.curves)
+        say(f"friction band (2 ΔPc = 2 M_s cos²θ / (n a r), from θ_min to θ_max): {widths}; the stroke holds "
+            "while Pc stays inside it")
     if r.critical is not None and r.controllable:
         c = r.critical
         say(f"the curve first fails at {c.speed / RPM:.6g} rpm ({c.reason}, θ = {math.degrees(c.theta):.4g}°, "

@@ -8,7 +8,7 @@ of the model cannot drift apart. :class:`Coefficients` holds them for a batch of
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -19,7 +19,7 @@ from .parameters import theta_limit
 if TYPE_CHECKING:
     from .gas_load import GasLoad
 
-COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment")
+COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment", "friction_static")
 """The Design fields the coefficients are made of."""
 GAS_FIELDS = ("bore", "clearance", "kappa", "suction", "discharge", "crankcase")
 """The further fields of a design with a gas cycle (with n and r, the gas moment's)."""
@@ -72,6 +72,8 @@ class Coefficients:
     followers: np.ndarray
     gas: GasLoad | None = None
     """The gas cycle of every design (all designs of a batch have one, or none has)."""
+    Ms: np.ndarray | None = None
+    """The static dry-friction moment of each design (None: no design has any)."""
 
     @classmethod
     def of(cls, designs: list[Design]) -> Coefficients:
@@ -83,7 +85,7 @@ class Coefficients:
 
     @classmethod
     def from_columns(cls, *, mG, rho, r, l, delta, k, theta_bar, c=0.0, n=0, mP=0.0, moment=0.0,
-                     **gas) -> Coefficients:
+                     friction_static=0.0, **gas) -> Coefficients:
         """From arrays (or scalars, broadcast) of the Design fields (:data:`COLUMNS`, and the
         :data:`GAS_FIELDS` for designs with a gas cycle), SI units."""
         if set(gas) - set(GAS_FIELDS):
@@ -92,8 +94,8 @@ class Coefficients:
             gas = {}
         elif any(gas.get(name) is None for name in GAS_FIELDS):
             raise ValueError(f"a gas cycle needs every one of {', '.join(GAS_FIELDS)}")
-        mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment, *rest = np.broadcast_arrays(
-            *(np.asarray(v, dtype=float) for v in (mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment,
+        mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment, Ms, *rest = np.broadcast_arrays(
+            *(np.asarray(v, dtype=float) for v in (mG, rho, r, l, delta, c, k, theta_bar, n, mP, moment, friction_static,
                                                     *(gas[name] for name in GAS_FIELDS if gas)))
         )
         A, Bd, P0 = inertia_terms(mG, rho, r, l, delta, n, mP)
@@ -102,14 +104,20 @@ class Coefficients:
             from .gas_load import GasLoad
 
             load = GasLoad.from_columns(n=n, r=r, **dict(zip(GAS_FIELDS, rest)))
-        return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0, load)
+        return cls(A, Bd, P0, c.copy(), k.copy(), theta_bar.copy(), moment.copy(), n > 0, load,
+                   Ms.copy() if np.any(Ms > 0.0) else None)
 
     def __len__(self) -> int:
         return len(self.A)
 
     def take(self, idx) -> Coefficients:
-        return Coefficients(*(getattr(self, f.name)[idx] for f in fields(self) if f.name != "gas"),
-                            None if self.gas is None else self.gas.take(idx))
+        return Coefficients(*(getattr(self, f.name)[idx] for f in fields(self) if f.name not in ("gas", "Ms")),
+                            None if self.gas is None else self.gas.take(idx), None if self.Ms is None else self.Ms[idx])
+
+    def band_edge(self, sign: int) -> Coefficients:
+        """The designs with the moment M + sign M_s: their equilibria are the edges f = sign M_s of the
+        friction band (docs/model.md#dry-friction)."""
+        return replace(self, M=self.M + sign * self.Ms, Ms=None)
 
     @property
     def limit(self) -> np.ndarray:

@@ -125,7 +125,6 @@ class PlateSystem:
         """f does not depend on t: a constant speed and no cycle forcing."""
         return bool(self.speed.constant_speed) and not self.cycle
 
-    @property
     def inertia(self, t, y, idx):
         """(M2, dM2/dθ): M2(θ) = A + 3 MP0 sec⁴θ of eq. 10, and 12 MP0 sec⁴θ tan θ (dry friction's q'')."""
         c = self._coef(idx)

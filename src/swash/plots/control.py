@@ -57,6 +57,9 @@ def figure(result: ControlResult):
     colors = [cmap(0.85 * i / max(len(curves) - 1, 1)) for i in range(len(curves))]
     for curve, color in zip(curves, colors):
         pc, vol = curve.crankcase / BAR, curve.displacement * CC
+        if curve.band_half_width is not None:  # the friction band Pc ± ΔPc: the stroke holds inside it
+            half = curve.band_half_width / BAR
+            ax.fill_betweenx(vol, pc - half, pc + half, color=color, alpha=0.18, linewidth=0, zorder=1)
         for x, y, stable in _segments(pc, vol, curve.stable):
             ax.plot(x, y, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.3)
     boundary, fail = result.boundary, result.failure
@@ -118,6 +121,8 @@ def figure(result: ControlResult):
     if boundary is not None:
         handles.append(Line2D([], [], color="tab:red", linewidth=1.0, marker="X", markersize=7,
                               label=f"first failure, {fail.speed / RPM:.6g} rpm ({fail.reason})"))
+    if d.has_friction:
+        handles.append(Patch(color="0.5", alpha=0.25, label="friction band Pc ± ΔPc (the stroke holds inside)"))
     fig.legend(handles=handles, fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncols=len(handles),
                frameon=False)
     e = result.envelope

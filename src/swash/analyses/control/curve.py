@@ -63,6 +63,18 @@ class Plant:
         e = [-sum(math.comb(m, j) * q[j] * G[m - j] for j in range(m + 1)) for m in range(order + 1)]
         return np.stack(c), np.stack(e)
 
+    def band_half_width(self, theta) -> np.ndarray | None:
+        """ΔPc(θ) = M_s cos²θ / (n a r) of the friction band (None without friction)."""
+        if not self.design.has_friction:
+            return None
+        return self.design.friction_static * np.cos(np.asarray(theta, dtype=float)) ** 2 / self.nar
+
+    def band_edge(self, sign: int) -> Plant:
+        """The plant of the band's edge Pc(θ) + sign ΔPc(θ): the design with the moment M + sign M_s."""
+        d = self.design
+        return Plant.of(d.with_values(moment=d.moment + sign * d.friction_static, friction_static=0.0,
+                                      friction_kinetic=0.0))
+
     def flow_side(self) -> tuple[np.ndarray, np.ndarray]:
         """(c, c') and (e, e') at θ_nf from the flow side (the slope of P* jumps there)."""
         c0, e0 = self.jets(self.theta_nf, 1)
@@ -87,6 +99,9 @@ class Curve:
     stable: np.ndarray
     displacement: np.ndarray
     torque: np.ndarray
+    band_half_width: np.ndarray | None = None
+    """With dry friction: ΔPc(θ) = M_s cos²θ / (n a r) [Pa], the plate holds its stroke while Pc stays
+    within Pc(θ) ± ΔPc (docs/model.md#dry-friction); None without friction."""
 
     @property
     def power(self) -> np.ndarray:
@@ -281,7 +296,7 @@ def curves_at(plant: Plant, g: SearchGrid, env: Envelope, omegas: np.ndarray):
             right = float(corner[1].c[1] + w * corner[1].e[1])
             stable = np.where(at, stable & (right < 0.0), stable)
         curves.append(Curve(omega, env.omega_min <= omega <= env.omega_max, nodes[order], pc, slope, stable,
-                            vol[order], torque[order]))
+                            vol[order], torque[order], plant.band_half_width(nodes[order])))
         (low, _), (high, _) = s.pc_range[i]
         steep, t_steep = s.slope_abs_max[i]
         spans.append(Span(omega, s.ends[i][0], s.ends[i][1], low, high,

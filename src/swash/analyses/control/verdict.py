@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -14,9 +14,10 @@ from ..envelope import Envelope
 from ..results import Source, Table
 from .curve import Curve, Fold, Plant, SearchGrid, Span, at_speeds, curves_at, search_grid, sign_changes
 
-REASONS = ("fold", "unreachable")
+REASONS = ("fold", "unreachable", "band_unreachable")
 """Why a design is not controllable: the curve folds (dPc/dθ reaches 0 in the window, edges
-included), or it needs a crankcase pressure outside [Ps, Pd]."""
+included), it needs a crankcase pressure outside [Ps, Pd], or with dry friction an edge of the band
+Pc ± ΔPc does."""
 
 
 @dataclass(frozen=True)
@@ -82,9 +83,13 @@ class ControlResult:
                 "crankcase": k.crankcase.tolist(), "stable": k.stable.tolist(),
                 "displacement": k.displacement.tolist(), "torque": k.torque.tolist(), "power": k.power.tolist(),
                 "gain": [g if math.isfinite(g) else None for g in k.gain.tolist()],
+                "band_half_width": None if k.band_half_width is None else k.band_half_width.tolist(),
             } for k in self.curves],
             "folds": [{"omega": f.omega, "theta": f.theta, "crankcase": f.crankcase, "kind": f.kind}
                       for f in self.folds],
+            "band_width": None if not self.design.has_friction else [
+                {"omega": k.omega, "at_theta_min": 2.0 * float(k.band_half_width[0]),
+                 "at_theta_max": 2.0 * float(k.band_half_width[-1])} for k in self.curves],
             "span": [{"omega": s.omega, "crankcase_at_theta_min": s.at_theta_min,
                       "crankcase_at_theta_max": s.at_theta_max, "crankcase_min": s.lowest,
                       "crankcase_max": s.highest,
@@ -107,14 +112,17 @@ class ControlResult:
 
 # -- the verdict ----------------------------------------------------------------------------
 
-def _start_failure(plant: Plant, g: SearchGrid, omega: float) -> Failure | None:
-    """The failure at the lowest speed itself, if the curve is not good there (unreachable first)."""
+def _start_failure(plant: Plant, g: SearchGrid, omega: float, folds: bool = True) -> Failure | None:
+    """The failure at the lowest speed itself, if the curve is not good there (unreachable first; a band
+    edge, ``folds`` False, fails only by being unreachable)."""
     s = at_speeds(plant, g, np.array([omega]))
     Ps, Pd = plant.design.suction, plant.design.discharge
     (low, t_low), (high, t_high) = s.pc_range[0]
     if high > Pd or low < Ps:
         theta, pc = (t_high, high) if high - Pd >= Ps - low else (t_low, low)
         return Failure("unreachable", omega, theta, pc)
+    if not folds:
+        return None
     slope, t_slope = s.slope_max[0]
     if slope >= 0.0:
         folds = s.folds[0]
@@ -125,8 +133,9 @@ def _start_failure(plant: Plant, g: SearchGrid, omega: float) -> Failure | None:
     return None
 
 
-def _first_failure(plant: Plant, g: SearchGrid, omega_lo: float) -> Failure | None:
-    """The first speed above a good omega_lo at which the curve fails: min over θ of w_f, w_d, w_s."""
+def _first_failure(plant: Plant, g: SearchGrid, omega_lo: float, kinds=("fold", "above", "below")) -> Failure | None:
+    """The first speed above a good omega_lo at which the curve fails: min over θ of w_f, w_d, w_s (of
+    the ``kinds`` asked for: a band edge fails only by leaving [Ps, Pd])."""
     Ps, Pd = plant.design.suction, plant.design.discharge
     c, e = g.c, g.e
     candidates = []  # (w, reason, θ)
@@ -140,6 +149,8 @@ def _first_failure(plant: Plant, g: SearchGrid, omega_lo: float) -> Failure | No
 
     def add(values: dict, thetas):
         for key, wv in values.items():
+            if key not in kinds:
+                continue
             for wi, ti in zip(np.atleast_1d(wv).tolist(), np.atleast_1d(thetas).tolist()):
                 if math.isfinite(wi):
                     candidates.append((wi, "fold" if key == "fold" else "unreachable", ti))
@@ -154,6 +165,8 @@ def _first_failure(plant: Plant, g: SearchGrid, omega_lo: float) -> Failure | No
         "below": (c[1] * e[0] + (Ps - c[0]) * e[1], e[0] < 0.0),
     }
     for key, (h, valid) in hs.items():
+        if key not in kinds:
+            continue
         cell = g.cell & valid[:-1] & valid[1:]
         _, lo, hi, _, zc = sign_changes(g.x, h[None, :], cell)
         bound = Pd if key == "above" else Ps
@@ -192,8 +205,16 @@ def control_curve(d: Design, env: Envelope, speeds) -> ControlResult:
     g = search_grid(plant, lo, hi)
     failure = _start_failure(plant, g, env.omega_min)
     critical = failure if failure is not None else _first_failure(plant, g, env.omega_min)
-    if failure is None and critical is not None and critical.speed <= env.omega_max:
-        failure = critical
+    if d.has_friction:  # the band's edges must be reachable too (docs/model.md#dry-friction)
+        for sign in (-1, 1):
+            edge = plant.band_edge(sign)
+            ge = search_grid(edge, lo, hi)
+            found = _start_failure(edge, ge, env.omega_min, folds=False)
+            found = found or _first_failure(edge, ge, env.omega_min, kinds=("above", "below"))
+            if found is not None and (critical is None or found.speed < critical.speed):
+                critical = replace(found, reason="band_unreachable")
+    # the first failure at any speed from omega_min is a failure of the envelope when it is inside it
+    failure = critical if critical is not None and critical.speed <= env.omega_max else None
     omegas = np.asarray(sorted(set(float(w) for w in speeds)), dtype=float)
     curves, folds, spans = curves_at(plant, g, env, omegas)
     boundary = None if failure is None else curves_at(plant, g, env, np.array([failure.speed]))[0][0]
