@@ -31,22 +31,28 @@ def oscillator(force=0.0, Omega=1.0):
     return FunctionSystem(fun, autonomous=force == 0.0, inertia=inertia)
 
 
-def test_the_free_oscillator_against_its_closed_form():
+@pytest.mark.parametrize("method", ["dop853", "rodas"])
+def test_the_free_oscillator_against_its_closed_form(method):
     """Each half period π √(m/k) the amplitude falls by 2 M_k/k; the motion ends at the first turn where
-    k |x| ≤ M_s, and the mass stays there to machine precision."""
+    k |x| ≤ M_s, and the mass stays there to machine precision. Both steppers at rtol 1e-12 over ten half
+    periods: a global error of a few times rtol a half period, turns to 1e-10."""
+    tol = 1e-10
     Ms, Mk, x0 = 0.3, 0.2, 1.0
-    res = integrate_batch(oscillator(), (0.0, 20.0), [[x0, 0.0]], np.linspace(0, 20, 401), rtol=1e-12, atol=1e-14,
-                          friction=Friction(Ms, Mk))
+    system = oscillator()
+    system = FunctionSystem(system.fun, lambda t, y, idx: np.tile([[0.0, 1.0], [-K / M, 0.0]], (len(y), 1, 1)),
+                            autonomous=True, inertia=system.inertia)
+    res = integrate_batch(system, (0.0, 20.0), [[x0, 0.0]], np.linspace(0, 20, 401), rtol=1e-12, atol=1e-14,
+                          friction=Friction(Ms, Mk), method=method)
     half = math.pi * math.sqrt(M / K)
     turns, x = [], x0
     while K * abs(x) > Ms:
         x = -(x - math.copysign(2 * Mk / K, x))
         turns.append((len(turns) + 1) * half)
     *through, last = turns
-    assert [r[1] for r in res.reversals] == pytest.approx(through, abs=1e-10)
+    assert [r[1] for r in res.reversals] == pytest.approx(through, abs=tol)
     (hold,) = res.holds
-    assert hold[1] == pytest.approx(last, abs=1e-10) and hold[2] == 20.0
-    assert hold[3] == pytest.approx(x, abs=1e-12)
+    assert hold[1] == pytest.approx(last, abs=tol) and hold[2] == 20.0
+    assert hold[3] == pytest.approx(x, abs=tol)
     after = res.t > last + 1e-9
     assert np.all(res.y[0, 0, after] == hold[3]) and np.all(res.y[0, 1, after] == 0.0)
 
