@@ -171,3 +171,15 @@ def test_what_the_loop_cannot_run_is_refused(args, words):
 def test_loop_specs_and_others_run_apart():
     result = _run(str(ECV), str(CONFIGS / "compressor.toml"), "--omega", "3000rpm")
     assert result.exit_code == 2 and "give them apart" in result.output
+
+
+@pytest.mark.parametrize("table, words", [
+    ('[friction]\nstatic = "3 N*m"\nkinetic = "2 N*m"\n', "[friction]: simulate's crankcase loop takes no [friction]"),
+    ('[stops]\ntheta_min = "2 deg"\ntheta_max = "40 deg"\n', "[stops]: simulate's crankcase loop takes no [stops]"),
+])
+def test_a_loop_with_stops_or_friction_is_refused(tmp_path, table, words):
+    spec = tmp_path / "loop.toml"
+    spec.write_text(ECV.read_text(encoding="utf-8") + "\n" + table, encoding="utf-8")
+    result = _run(str(spec), "--omega", "3000rpm")
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert words in " ".join(result.output.split())

@@ -108,6 +108,10 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+    holds: list = field(default_factory=list)
+    """(t_start, t_end, θ) where dry friction held the plate (its [friction] table)."""
+    reversals: list = field(default_factory=list)
+    """(t, θ) where θ' passed through 0 without the plate sticking (dry friction)."""
     crankcase: np.ndarray | None = None
     """Pc [Pa] at the samples of a crankcase loop's run (:mod:`.simulation_loop`), else None."""
     suction: np.ndarray | None = None
@@ -116,6 +120,11 @@ class Trajectory:
     """Where a loop run's initial state came from."""
     final_state: np.ndarray | None = None
     """The state where a loop run ended (an event's included)."""
+
+    @property
+    def stuck_time(self) -> float:
+        """How long dry friction held the plate in all [s]."""
+        return float(sum(b - a for a, b, _ in self.holds))
 
     @property
     def gas_load(self):
@@ -186,6 +195,9 @@ class Trajectory:
             "impacts": [{"t": i.t, "theta": i.q, "theta_dot_before": i.q_dot_before, "theta_dot_after": i.q_dot_after,
                          "stop": i.stop} for i in self.impacts],
             "sticking": [[a, b] for a, b in self.sticking],
+            "friction_holds": [{"t_start": a, "t_end": b, "theta": q} for a, b, q in self.holds],
+            "stuck_time": self.stuck_time if self.design.has_friction else None,
+            "reversals": len(self.reversals) if self.design.has_friction else None,
         }
 
     def _loop_start(self) -> dict:
@@ -310,7 +322,7 @@ def simulate(
     stop_rows = _stop_rows(stops, di)
     if loop is not None:
         cache = LoopEquilibria(profile, t_eval, dict(enumerate(loop.windows)))
-        res = integrate_loop_runs(designs, di, [s.y for s in starts], profile, t_eval, rtol, atol, stop_rows, progress)
+        res = integrate_loop_runs(designs, di, [s.y for s in starts], profile, t_eval, rtol, atol, progress)
         stiff = np.ones(len(runs), dtype=bool)
     else:
         cache = EquilibriumCache(profile, t_eval)
@@ -324,6 +336,12 @@ def simulate(
     sticking_of: dict[int, list] = {}
     for j, a, b in res.sticking:
         sticking_of.setdefault(j, []).append((a, b))
+    holds_of: dict[int, list] = {}
+    for j, a, b, q in res.holds:
+        holds_of.setdefault(j, []).append((a, b, q))
+    reversals_of: dict[int, list] = {}
+    for j, a, q in res.reversals:
+        reversals_of.setdefault(j, []).append((a, q))
     out = []
     for r, (key, th0) in enumerate(runs):
         d = designs[key]
@@ -347,7 +365,8 @@ def simulate(
             "start": starts[r], "final_state": res.y_final[r, :len(starts[r].y)]}
         out.append(Trajectory(d, th0, float(y0[r, 1]) if loop is None else float(starts[r].y[1]), t, theta, theta_dot,
                               omega[:n], summary, impacts, sticking_of.get(r, []), stop, batch,
-                              sources[key] if sources else Source(), "rodas" if stiff[r] else "dop853", **pressures))
+                              sources[key] if sources else Source(), "rodas" if stiff[r] else "dop853",
+                              holds_of.get(r, []), reversals_of.get(r, []), **pressures))
     return out
 
 

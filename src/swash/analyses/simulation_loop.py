@@ -118,11 +118,12 @@ def loop_system(d: Design, profile: SpeedProfile):
 
 
 def integrate_loop_runs(designs: list[Design], di: np.ndarray, y0: list[np.ndarray], profile: SpeedProfile,
-                        t_eval: np.ndarray, rtol: float, atol: float, stops, progress):
+                        t_eval: np.ndarray, rtol: float, atol: float, progress):
     """Every loop run by RODAS (module doc), one batch per design, merged in run order; the states of a design
-    without a suction line padded with NaN to the widest."""
+    without a suction line padded with NaN to the widest. The loop takes no stops and no dry friction: a row
+    held at rest would hold its pressures too."""
     from ..numerics.integrate import integrate_batch
-    from .simulation_batch import _rows_of, merge
+    from .simulation_batch import merge
 
     width = max(len(y) for y in y0)
     parts = []
@@ -136,7 +137,7 @@ def integrate_loop_runs(designs: list[Design], di: np.ndarray, y0: list[np.ndarr
         scale = np.r_[1.0, natural, np.full(start.shape[1] - 2, float(d.discharge))]
         top = at_start.top()
         res = integrate_batch(system, (0.0, float(t_eval[-1])), start, t_eval, rtol=rtol, atol=atol * scale,
-                              stops=_rows_of(stops, rows), q_limit=(np.zeros(len(rows)), np.full(len(rows), top)),
+                              q_limit=(np.zeros(len(rows)), np.full(len(rows), top)),
                               progress=progress if len(keys) == 1 else None, method="rodas")
         parts.append((rows, _padded(res, width)))
     return merge(parts, len(y0))
