@@ -94,10 +94,12 @@ def test_jacobians_match_central_differences(name, u, state):
 
 
 @pytest.mark.parametrize("name, u, state", list(_cases()))
-def test_the_float_row_is_the_array_kernels(name, u, state):
+def test_one_state_in_floats_is_the_batch_in_arrays(name, u, state):
+    """The kernels' float path (math, one state) and array path (numpy, a batch) agree to rounding."""
     s, y = _system(name, u, state)
-    row, batch = s._compute(y, True), s._compute_batch(y, True)
-    for got, want in ((row.f, batch.f), (row.jac, batch.jac), (row.dfdu, batch.dfdu)):
+    row = s._evaluate(y, True)
+    batch = s._evaluate(np.vstack([y, y]), True)
+    for got, want in ((row.f, batch.f[:1]), (row.jac, batch.jac[:1]), (row.dfdu, batch.dfdu[:1])):
         assert _relative(got, want, 1e-300 + 1e-13 * np.abs(want).max()) <= 1e-12
     one, two = s.flows(y), s.flows(np.vstack([y, y]))  # one row: the float path; two: the kernels
     for key, value in two.items():

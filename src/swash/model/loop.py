@@ -34,9 +34,9 @@ from .crankcase import (
 )
 from .design import Design
 from .equations import eq10
-from .gas import balance_pressure_gradient, displacement, gas_moment, mean_torque, no_flow_angle, valve_events
+from .gas import GasCycle, displacement, mean_torque, valve_events
 from .gas_load import cycle_of
-from .loop_row import LoopRow
+from .loop_cycle import cycle_means, is_float, no_flow_angle
 
 OUTPUTS = ("theta", "crankcase", "suction", "displacement", "torque")
 COMMANDS = {"ecv": "current", "orifice": "area"}
@@ -50,6 +50,20 @@ class Evaluation:
     f: np.ndarray
     jac: np.ndarray | None = None
     dfdu: np.ndarray | None = None
+
+
+def _floats(gas: GasCycle) -> GasCycle:
+    """The gas cycle of one design with plain float fields (the float path of the kernels)."""
+    return GasCycle(*(float(v) for v in (gas.n, gas.bore, gas.r, gas.clearance, gas.kappa, gas.suction, gas.discharge)))
+
+
+def _matrix(tables: list[dict], keys: tuple[str, ...], batch: int | None) -> np.ndarray:
+    """The matrix whose row i holds table i's partials in ``keys`` (0 where absent): (d, k) for one state
+    (``batch`` None), (j, d, k) for a batch of j."""
+    rows = [[table.get(key, 0.0) for key in keys] for table in tables]
+    if batch is None:
+        return np.array(rows, dtype=float)
+    return np.stack([np.stack([np.broadcast_to(v, (batch,)) for v in row], axis=-1) for row in rows], axis=-2)
 
 
 def mean_torque_partials(theta, gas) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +96,7 @@ class LoopSystem:
                  inflow: float | None = None):
         if not design.has_loop:
             raise ValueError("the design has no crankcase loop ([crankcase] and [valve] tables)")
-        self.design, self.loop, self.gas = design, loop_of(design), cycle_of(design)
+        self.design, self.loop, self.gas = design, loop_of(design), _floats(cycle_of(design))
         self.command_name = COMMANDS[design.valve]
         self.suction_line = design.has_suction_line
         self.states = ("theta", "theta_dot", "crankcase") + (("suction",) if self.suction_line else ())
@@ -95,11 +109,9 @@ class LoopSystem:
                  "inflow": design.inflow if inflow is None else inflow}
         self.values = {name: float(given[name]) for name in self.inputs}
         self._cache: tuple | None = None
-        self._row = LoopRow(self)
-        cols = {name: i for i, name in enumerate(self.states)}
-        self._state_cols = [(key, cols[key]) for key in STATE_KEYS if key in cols]
-        inputs = dict(zip(("command", "omega", self.inputs[2]), range(3)))
-        self._input_cols = [(key, inputs[key]) for key in STATE_KEYS if key in inputs]
+        self._means_kept: tuple | None = None
+        self._state_keys = self.states  # the kernels' partials are named as the states ...
+        self._input_keys = ("command", "omega", self.inputs[2])  # ... and the inputs, the valve's as the command
 
     # -- inputs -------------------------------------------------------------------------------------
     @property
@@ -118,7 +130,7 @@ class LoopSystem:
         out = LoopSystem.__new__(LoopSystem)  # the same design: its constants (and its float row) shared
         out.__dict__.update(self.__dict__)
         out.values = dict(self.values, **{k: float(v) for k, v in values.items()})
-        out._cache = None
+        out._cache = out._means_kept = None
         return out
 
     # -- the pieces ---------------------------------------------------------------------------------
@@ -126,33 +138,35 @@ class LoopSystem:
         """Ps of each row: the state with a suction line, else the input."""
         return y[:, 3] if self.suction_line else np.full(len(y), self.values["suction"])
 
-    def cycle_at(self, ps) -> object:
+    def cycle_at(self, ps) -> GasCycle:
         """The design's gas cycle at suction pressure(s) ``ps``."""
-        return replace(self.gas, suction=ps)
+        g = self.gas
+        return GasCycle(g.n, g.bore, g.r, g.clearance, g.kappa, ps, g.discharge)
 
     def flows(self, y: np.ndarray) -> dict[str, np.ndarray]:
         """The signed mass flows [kg/s] of each row (docs/model.md#the-crankcase-loop): ``blow_by``, ``valve``
         (into the crankcase), ``bleed`` (to suction), ``draw`` and ``inflow`` (with a suction line, else None),
         ``residual`` = blow-by + valve − bleed (dm_c/dt) and ``suction_residual`` = inflow + bleed − draw."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
-        if len(y) == 1 and np.all(np.isfinite(y)):
-            row = self._row.flows(y[0], tuple(self.values[name] for name in self.inputs))
-            return {key: None if v is None else np.array([v]) for key, v in row.items()}
-        theta, pc = y[:, 0], y[:, 2]
-        ps = self.suction_of(y)
+        one = len(y) == 1 and bool(np.all(np.isfinite(y)))  # one state: in floats
+        theta, pc = (float(y[0, 0]), float(y[0, 2])) if one else (y[:, 0], y[:, 2])
+        ps = (float(y[0, 3]) if self.suction_line else self.values["suction"]) if one else self.suction_of(y)
         gas, lp = self.cycle_at(ps), self.loop
-        bb = blow_by(theta, pc, gas, lp)["value"]
-        area = valve_area(self.command, ps, lp)[0]
-        kap = gas.kappa
-        valve = orifice_flow(gas.discharge, pc, area, lp.discharge_coefficient, kap, lp.gas_constant, lp.temperature)
-        bleed = orifice_flow(pc, ps, lp.bleed_area, lp.discharge_coefficient, kap, lp.gas_constant, lp.temperature)
+        means = self.means(theta, ps)
+        bb = blow_by(theta, pc, gas, lp, means)["value"]
+        unit = orifice_flow(gas.discharge, pc, 1.0, lp.discharge_coefficient, gas.kappa, lp.gas_constant,
+                            lp.temperature)
+        valve = valve_area(self.command, ps, lp)[0] * unit
+        bleed = orifice_flow(pc, ps, lp.bleed_area, lp.discharge_coefficient, gas.kappa, lp.gas_constant,
+                             lp.temperature)
         out = {"blow_by": bb, "valve": valve, "bleed": bleed, "residual": bb + valve - bleed,
                "draw": None, "inflow": None, "suction_residual": None}
         if self.suction_line:
-            draw = suction_draw(theta, ps, self.omega, gas, lp)["value"]
-            inflow = np.full(len(y), self.values["inflow"])
+            draw = suction_draw(theta, ps, self.omega, gas, lp, means)["value"]
+            inflow = self.values["inflow"] + 0.0 * draw
             out |= {"draw": draw, "inflow": inflow, "suction_residual": inflow + bleed - draw}
-        return out
+        return {key: None if v is None else np.broadcast_to(np.asarray(v, dtype=float), (len(y),)).copy()
+                for key, v in out.items()}
 
     def crankcase_volume(self, theta) -> np.ndarray:
         """Vc(θ) = Vc0 − n a r tanθ."""
@@ -170,34 +184,51 @@ class LoopSystem:
         Pc = θ''(Pc = 0) M2/(n a r sec²θ)."""
         d = self.design
         theta, ps = np.broadcast_arrays(np.asarray(theta, dtype=float), np.asarray(ps, dtype=float))
-        moment = gas_moment(theta, self.cycle_at(ps), 0.0, 0)[0]
+        means = self.means(theta, ps)
+        moment = self.gas_moment(means, 0.0)[0]
         e = eq10(theta, 0.0 * theta, self.omega, self.A, self.Bd, self.P0, d.c, d.k, d.theta_bar, d.moment + moment,
                  0.0, False)
-        sec2 = 1.0 / np.cos(theta) ** 2
+        sec2 = means.sec2
         return e.acceleration * (self.A + 3.0 * self.P0 * sec2 * sec2) / (self.nar * sec2)
+
+    def means(self, theta, ps, partials: bool = False):
+        """The cycle's means at (θ, Ps) (:func:`~swash.model.loop_cycle.cycle_means`), without their partials unless
+        asked; a batch's kept for the next call at the same states (the search asks for Pc(θ) and then the flows)."""
+        if is_float(theta):
+            return cycle_means(theta, self.cycle_at(ps), partials)
+        key = (np.asarray(theta).tobytes(), np.asarray(ps).tobytes(), np.shape(theta), np.shape(ps))
+        kept = self._means_kept
+        if kept is not None and kept[0] == key and (kept[1].balance_theta is not None or not partials):
+            return kept[1]
+        means = cycle_means(theta, self.cycle_at(ps), partials)
+        self._means_kept = (key, means)
+        return means
+
+    def gas_moment(self, means, pc) -> tuple:
+        """(M_gas, ∂M_gas/∂θ at fixed Pc) from the cycle's means: n a r sec²θ (P* − Pc) and
+        n a r (2 tanθ sec²θ (P* − Pc) + sec²θ ∂P*/∂θ) (floats or arrays; None without the means' partials)."""
+        excess, sec2 = means.balance - pc, means.sec2
+        if means.balance_theta is None:  # means without their partials
+            return self.nar * sec2 * excess, None
+        return self.nar * sec2 * excess, self.nar * (2.0 * means.tan * sec2 * excess + sec2 * means.balance_theta)
 
     def no_flow_angle(self, ps) -> float:
         """θ_nf at suction pressure Ps: below it no valve opens (a kink of P* and ⟨p²⟩)."""
-        return float(no_flow_angle(self.cycle_at(float(ps))))
+        return no_flow_angle(self.cycle_at(float(ps)))
 
     def switches(self, t, y, idx) -> np.ndarray:
         """(j, s): values whose sign changes mark kinks of f: θ − θ_nf(Ps) (the no-flow angle) and, for an
         ECV, the two corners of its band, σ and 1 − σ with σ = (P0 − G I − Ps)/ΔP."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
+        one = len(y) == 1  # one state: in floats
+        theta = float(y[0, 0]) if one else y[:, 0]
+        ps = (float(y[0, 3]) if self.suction_line else self.values["suction"]) if one else self.suction_of(y)
         lp = self.loop
-        if len(y) == 1:  # one state: in floats
-            ps = float(y[0, 3]) if self.suction_line else self.values["suction"]
-            out = [float(y[0, 0]) - self._row.no_flow_angle(ps)]
-            if lp.valve == "ecv":
-                s = (lp.set_point - lp.set_point_per_ampere * self.command - ps) / lp.band
-                out += [s, 1.0 - s]
-            return np.array([out])
-        ps = self.suction_of(y)
-        cols = [y[:, 0] - no_flow_angle(self.cycle_at(ps))]
+        cols = [theta - no_flow_angle(self.cycle_at(ps))]
         if lp.valve == "ecv":
             s = (lp.set_point - lp.set_point_per_ampere * self.command - ps) / lp.band
             cols += [s, 1.0 - s]
-        return np.stack(cols, axis=1)
+        return np.array([cols]) if one else np.stack(cols, axis=1)
 
     # -- the protocol -------------------------------------------------------------------------------
     def rhs(self, t, y, idx):
@@ -218,14 +249,16 @@ class LoopSystem:
         values = tuple(self.values[name] for name in self.inputs)
         if omega is not None:
             values = (values[0], float(omega), values[2])
-        return self._float_row(y, values)
+        return self._one(y, values)
 
-    def _float_row(self, y, values: tuple[float, float, float]):
-        """The float path at one state; NaN where the state lies outside the model's (Ps ≤ 0 on a trial step, say:
-        the integrator then rejects the step, as the array path's NaN makes it)."""
+    def _one(self, y, values: tuple[float, float, float]):
+        """One state in plain floats; NaN where it lies outside the model's (Ps ≤ 0 on a trial step, say: the
+        integrator then rejects the step, as the array path's NaN makes it)."""
+        state = [float(v) for v in y]
         try:
             with np.errstate(all="ignore"):
-                return self._row.evaluate(y, values)
+                return self._terms(state[0], state[1], state[2], state[3] if self.suction_line else values[2],
+                                   values, True)
         except (ValueError, ZeroDivisionError, OverflowError):
             d, m = len(self.states), len(self.inputs)
             return np.full(d, np.nan), np.full((d, d), np.nan), np.full((d, m), np.nan)
@@ -235,50 +268,40 @@ class LoopSystem:
         key = (y.tobytes(), y.shape)
         if self._cache is not None and self._cache[0] == key and (self._cache[1].jac is not None or not partials):
             return self._cache[1]
-        e = self._compute(y, partials)
+        if len(y) == 1:  # the partials cost little beside the cycle's means: always, for the jac that follows
+            f, J, B = self._one(y[0], tuple(self.values[name] for name in self.inputs))
+            e = Evaluation(f[None, :], J[None], B[None])
+        else:
+            e = Evaluation(*self._terms(y[:, 0], y[:, 1], y[:, 2], self.suction_of(y),
+                                        tuple(self.values[name] for name in self.inputs), partials))
         self._cache = (key, e)
         return e
 
-    def _compute(self, y: np.ndarray, partials: bool) -> Evaluation:
-        """f and its partials: one state by :class:`~swash.model.loop_row.LoopRow`, a batch by the array kernels."""
-        if len(y) == 1:  # the partials cost little beside the cycle's integrals: always, for the jac that follows
-            f, J, B = self._float_row(y[0], tuple(self.values[name] for name in self.inputs))
-            return Evaluation(f[None, :], J[None], B[None])
-        return self._compute_batch(y, partials)
-
-    def _compute_batch(self, y: np.ndarray, partials: bool) -> Evaluation:
-        """f and its partials, each row of f from its kernel, the partials in the kernels' STATE_KEYS."""
-        d, j = self.design, len(y)
-        theta, theta_dot, pc = y[:, 0], y[:, 1], y[:, 2]
-        ps = self.suction_of(y)
-        gas, w, u = self.cycle_at(ps), self.omega, self.command
-        moment = gas_moment(theta, gas, pc, 1)
-        e = eq10(theta, theta_dot, w, self.A, self.Bd, self.P0, d.c, d.k, d.theta_bar, d.moment + moment[0],
-                 moment[1], partials)
-        pc_rate, pc_partials = crankcase_rate(theta, theta_dot, pc, ps, u, gas, self.loop)
-        rows = [(theta_dot, None), (e.acceleration, None), (pc_rate, pc_partials)]
+    def _terms(self, theta, theta_dot, pc, ps, values: tuple, partials: bool) -> tuple:
+        """(f, ∂f/∂y, ∂f/∂u) of the states (θ, θ', Pc, Ps) — plain floats for one state, arrays (j,) for a
+        batch, the same formulas — at the inputs ``values`` (command, ω, and Ps or ṁ_e); the partials None
+        unless asked. Each row from its kernel, the partials in the kernels' STATE_KEYS."""
+        d, (u, w, third) = self.design, values
+        gas = self.cycle_at(ps)
+        means = self.means(theta, ps, True)
+        sec2, nar = means.sec2, self.nar
+        moment, d_moment = self.gas_moment(means, pc)
+        e = eq10(theta, theta_dot, w, self.A, self.Bd, self.P0, d.c, d.k, d.theta_bar, d.moment + moment, d_moment,
+                 partials)
+        rows = [(theta_dot, None), (e.acceleration, None), crankcase_rate(theta, theta_dot, pc, ps, u, gas, self.loop,
+                                                                         means)]
         if self.suction_line:
-            rows.append(suction_rate(theta, pc, ps, w, self.values["inflow"], gas, self.loop))
-        f = np.stack([np.broadcast_to(r, (j,)) for r, _ in rows], axis=1)
+            rows.append(suction_rate(theta, pc, ps, w, third, gas, self.loop, means))
+        one = is_float(theta)
+        f = np.array([r for r, _ in rows]) if one else np.stack(np.broadcast_arrays(*(r for r, _ in rows)), axis=1)
         if not partials:
-            return Evaluation(f)
-        sec2 = 1.0 / np.cos(theta) ** 2
-        m2 = self.A + 3.0 * self.P0 * sec2 * sec2
-        slope = self.nar * sec2 / m2  # ∂θ''/∂M_gas · n a r sec²θ
-        zero = np.zeros(j)
-        plate = dict.fromkeys(STATE_KEYS, zero) | {
-            "theta": e.d_theta, "theta_dot": e.d_theta_dot, "crankcase": -slope,
-            "suction": slope * balance_pressure_gradient(theta, gas)["suction"], "omega": e.d_omega}
-        position = dict.fromkeys(STATE_KEYS, zero) | {"theta_dot": np.ones(j)}
-        tables = [position, plate] + [p for _, p in rows[2:]]
-        J = np.zeros((j, len(self.states), len(self.states)))
-        B = np.zeros((j, len(self.states), len(self.inputs)))
-        for i, table in enumerate(tables):
-            for key, col in self._state_cols:
-                J[:, i, col] = table[key]
-            for key, col in self._input_cols:
-                B[:, i, col] = table[key]
-        return Evaluation(f, J, B)
+            return f, None, None
+        slope = nar * sec2 / (self.A + 3.0 * self.P0 * sec2 * sec2)  # ∂θ''/∂M_gas · n a r sec²θ
+        plate = {"theta": e.d_theta, "theta_dot": e.d_theta_dot, "crankcase": -slope,
+                 "suction": slope * means.balance_suction, "omega": e.d_omega}
+        tables = [{"theta_dot": 1.0}, plate] + [p for _, p in rows[2:]]
+        batch = None if one else len(f)
+        return f, _matrix(tables, self._state_keys, batch), _matrix(tables, self._input_keys, batch)
 
     # -- outputs ------------------------------------------------------------------------------------
     def output(self, t, y, idx):
