@@ -149,8 +149,8 @@ def test_the_trajectory_file_and_the_json_rows_carry_the_pressures(tmp_path):
     assert row["crankcase0"] == float(table[1][5]) and row["suction0"] == float(table[1][6])
 
 
-def test_the_table_shows_the_final_pressures_and_the_notes_say_how_the_loop_ran():
-    result = _run(str(ECV), "--omega", "3000rpm", "--t-end", "1s", "--no-plot", "--out", "-")
+def test_the_table_shows_the_final_pressures_and_the_notes_say_how_the_loop_ran(tmp_path):
+    result = _run(str(ECV), "--omega", "3000rpm", "--t-end", "1s", "--no-plot", "--out", str(tmp_path))
     assert result.exit_code == 0, result.output
     header = [line for line in result.output.splitlines() if line.startswith("┃")]
     assert any("Pc" in line for line in header) and not any("Ps" in line for line in header)
