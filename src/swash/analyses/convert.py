@@ -14,7 +14,9 @@ class ConversionReport:
     """The candidates of eq. 18 for one source design, the chosen one and the attainable range.
 
     Each candidate scales c, k and the external moment by A_new/A_old (``scale``), which
-    keeps c/A, k/A and M/A, and with them θ(t) of eq. 11.
+    keeps c/A, k/A and M/A, and with them θ(t) of eq. 11. The pistons keep their mass and the gas its
+    moment M_gas(θ; Pc) (pressures, bore and r are the design's), so with followers or gas the twin
+    is close but not exact: MP/A and M_gas/A change by A_old/A_new − 1.
     """
 
     conversion: Conversion
@@ -39,9 +41,12 @@ class ConversionReport:
             f = dimensionless_form(d)
             entry = {"l": d.l, "lambda": d.lam, "delta": d.delta, "c": d.c, "k": d.k, "moment": d.moment,
                      "scale": inertia_A(d) / a_old, "dal": f.dal, "C": f.C, "K": f.K,
-                     "chosen": i == result.chosen, "exact_twin": not src.has_followers and not self.aimed}
+                     "chosen": i == result.chosen,
+                     "exact_twin": not src.has_followers and not src.has_gas and not self.aimed}
             if src.has_followers:
                 entry["follower_inertia_change"] = result.follower_mismatch(i)
+            if src.has_gas:
+                entry["gas_moment_change"] = result.gas_mismatch(i)
             out.append(entry)
         return out
 

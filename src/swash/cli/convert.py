@@ -94,5 +94,9 @@ def show(report, console) -> None:
     console.print(f"c, k and the external moment are scaled by A_new/A_old = {scale:.6g}, which keeps c/A, k/A and "
                   "M/A and so θ(t)", markup=False)
     if src.has_followers:
-        note(f"the followers keep mP = {src.mP:g} kg, so the twin is close but not exact: "
+        note(f"the followers keep mP = {src.mP:g} kg, so the twin is not exact: "
              f"MP/A changes by {100 * result.follower_mismatch():+.3g} %")
+    if src.has_gas:
+        note(f"the gas moment M_gas(θ; Pc) is not scaled (pressures, bore and r are kept), so the twin holds other "
+             f"angles: M_gas/A changes by {100 * result.gas_mismatch():+.3g} %; every table is carried unchanged, "
+             "check the twin with `swash check`")

@@ -6,6 +6,7 @@ the file and the field.
 
 from __future__ import annotations
 
+import math
 import re
 import reprlib
 import sys
@@ -16,10 +17,12 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from ..errors import SpecError
+from ..errors import InputError, SpecError
 from ..model import Design
+from ..model.design import FIELD_NAMES
 from .options import did_you_mean
 from .spec import Spec
+from .spec_loop import loop_tables
 
 STDIN = "-"
 
@@ -230,22 +233,64 @@ def load_spec(path: str | Path) -> Spec:
     return spec_from_dict(_parse(text, label, suffix), label)
 
 
+CARRIED = ("operating", "stops", "sweep")
+"""Tables of a spec that no Design field holds: the writer copies them from the template as read."""
+
+
 def design_to_dict(d: Design, name: str | None, template: Spec | None = None) -> dict:
-    """A spec mapping (SI numbers) for a design, keeping the template's other tables."""
+    """The spec mapping (SI numbers) of a design: the one writer of every spec swash writes.
+
+    Every table is carried: the design's own fields (the plate, [followers], [load], [gas],
+    [crankcase], [valve], [suction_line]) from the design, the others ([operating], [stops],
+    [sweep]) from the template. The mapping is read back and compared with the design and the
+    template's tables; what would not survive the round trip is refused, naming it (InputError).
+    """
     out: dict[str, Any] = {}
     if name:
         out["name"] = name
     out.update(mG=d.mG, rho=d.rho, r=d.r, l=d.l, delta=d.delta, c=d.c, k=d.k, theta_bar=d.theta_bar)
     if d.has_followers or (template and template.followers):
         out["followers"] = {"n": d.n, "mP": d.mP} | ({"bore": d.bore} if d.bore is not None else {})
+    if d.moment or (template and template.load):
+        out["load"] = {"moment": d.moment}
+    if d.has_gas:
+        out["gas"] = _gas_table(d, template.gas if template is not None else None)
+    out |= loop_tables(d, template.crankcase if template is not None else None)
     if template is not None:
-        for table in ("operating", "stops", "sweep"):
+        for table in CARRIED:
             value = getattr(template, table)
             if value is not None:
                 out[table] = value.model_dump(mode="json", exclude_none=True, by_alias=True)
-    if d.moment:
-        out["load"] = {"moment": d.moment}
+    _check_round_trip(out, d, template)
     return out
+
+
+def _gas_table(d: Design, written) -> dict:
+    """[gas] of the design; a refrigerant as the template names it while the pressures are its own."""
+    table: dict[str, Any] = {}
+    if written is not None and written.refrigerant is not None and (written.suction, written.discharge) == (
+            d.suction, d.discharge):
+        table.update(refrigerant=written.refrigerant, evaporating=written.evaporating, condensing=written.condensing)
+    else:
+        table.update(suction=d.suction, discharge=d.discharge)
+    if d.crankcase is not None:
+        table["crankcase"] = d.crankcase
+    return table | {"kappa": d.kappa, "clearance": d.clearance}
+
+
+def _check_round_trip(data: dict, d: Design, template: Spec | None) -> None:
+    """Refuse a written spec that does not read back as the design with the template's tables."""
+    back = spec_from_dict(_rounded(data), "the written spec")
+    lost = [f"[{t}]" for t in Spec.model_fields if template is not None and t not in data
+            and isinstance(getattr(template, t), BaseModel)]
+    again = back.to_design()
+    for key in FIELD_NAMES:
+        a, b = getattr(d, key), getattr(again, key)
+        same = a == b or (isinstance(a, float) and isinstance(b, float) and math.isclose(a, b, rel_tol=1e-13))
+        if not same:
+            lost.append(key)
+    if lost:
+        raise InputError(f"the spec cannot be written whole: {', '.join(lost)} would not be carried")
 
 
 def _rounded(data: Any) -> Any:

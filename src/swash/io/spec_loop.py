@@ -61,3 +61,23 @@ def loop_design_fields(spec) -> dict:
     if s is not None:
         fields.update(suction_volume=s.volume, suction_temperature=s.temperature, inflow=s.inflow)
     return fields
+
+
+def loop_tables(d, written=None) -> dict:
+    """The [crankcase], [valve] and [suction_line] tables of a design (the inverse of
+    :func:`loop_design_fields`); the bleed as the template's [crankcase] gives it while its area is the design's."""
+    if not d.has_loop:
+        return {}
+    crankcase = {"volume": d.crankcase_volume, "temperature": d.crankcase_temperature, "gas_constant": d.gas_constant,
+                 "viscosity": d.viscosity, "piston_gap": d.piston_gap, "seal_length": d.seal_length}
+    if written is not None and written.bleed_diameter is not None and written.bleed == d.bleed_area:
+        crankcase["bleed_diameter"] = written.bleed_diameter
+    else:
+        crankcase["bleed_area"] = d.bleed_area
+    crankcase["discharge_coefficient"] = d.discharge_coefficient
+    own = ("area",) if d.valve == "orifice" else ECV_FIELDS
+    valve = {"kind": d.valve} | {key: getattr(d, "valve_area" if key == "area" else key) for key in own}
+    out = {"crankcase": crankcase, "valve": valve}
+    if d.has_suction_line:
+        out["suction_line"] = {"volume": d.suction_volume, "temperature": d.suction_temperature, "inflow": d.inflow}
+    return out

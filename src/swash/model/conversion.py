@@ -85,6 +85,11 @@ class Conversion:
             return 0.0
         return inertia_A(self.source) / inertia_A(new) - 1.0
 
+    def gas_mismatch(self, index: int | None = None) -> float:
+        """Relative change of M_gas/A: the gas moment (pressures on the pistons) is not scaled while A changes."""
+        new = self.designs[self.chosen if index is None else index]
+        return inertia_A(self.source) / inertia_A(new) - 1.0 if self.source.has_gas else 0.0
+
 
 def convert(d: Design, to_delta: int, target_dal: float | None = None) -> Conversion:
     """Equivalent designs under constraint ``to_delta`` (eq. 18).
