@@ -83,7 +83,8 @@ def check_numbers(docs):
 def simulate_numbers(docs):
     return [v for r in docs for v in (deg(r["final_theta"], 5), deg(r["min_theta"], 5), deg(r["max_theta"], 5),
                                       f"{r['settling_time']:.4g}", deg(r["equilibrium"], 5),
-                                      f"{math.degrees(r['ripple']):.3g}", f"{100 * r['overshoot']:.3g}")]
+                                      f"{math.degrees(r['ripple']):.3g}", f"{100 * r['overshoot']:.3g}",
+                                      f"{math.degrees(r['overshoot_angle']):.3g}°")]
 
 
 def cycle_numbers(docs):
@@ -134,7 +135,8 @@ def report_numbers(docs):
 TABLES = [
     (["dal", DELTA0, DELTA1], dal_numbers),
     (["check", COMPRESSOR, DELTA1], check_numbers),
-    (["simulate", COMPRESSOR, "--omega", "3000rpm", "--t-end", "0.1", "--no-plot"], simulate_numbers),
+    (["simulate", COMPRESSOR, "--omega", "3000rpm", "--t-end", "0.2", "--theta0", "15deg", "--no-plot"],
+     simulate_numbers),
     (["cycle", COMPRESSOR, "--theta", "20deg", "--omega", "3000rpm", "--no-plot"], cycle_numbers),
     (["control", COMPRESSOR, "--no-plot"], control_numbers),
     (["periodic", COMPRESSOR, "--omega", "3000rpm", "--no-plot"], periodic_numbers),

@@ -117,7 +117,8 @@ def test_the_ripple_rides_around_the_averaged_equilibrium(design):
     assert abs(static_moment(root, 3000 * RPM, design)) < 1e-9  # the averaged equilibrium
     mean = np.trapezoid(run.theta[tail], run.t[tail]) / (run.t[tail][-1] - run.t[tail][0])
     assert abs(mean - root) < 0.05 * run.ripple  # averaging is accurate to a small part of the ripple
-    assert run.ripple == pytest.approx(float(run.theta[tail].max() - run.theta[tail].min()))
+    samples = float(run.theta[tail].max() - run.theta[tail].min())
+    assert samples <= run.ripple <= samples * (1 + 1e-4)  # the dense extremes lie beyond the samples, not far
     assert math.radians(0.005) < run.ripple < math.radians(0.05)
     steps = np.diff(run.t[tail])
     assert steps.max() <= 2 * math.pi / (design.n * 3000 * RPM) / 50 * 1.0001  # 50 points per pulse
@@ -140,9 +141,9 @@ def test_the_cli_writes_the_forcing_and_refuses_what_does_not_apply(tmp_path):
     assert rows[0] == ["t", "theta", "theta_dot", "omega", "displacement", "phi", "moment", "torque"]
     t, phi = float(rows[-1][0]), float(rows[-1][5])
     assert phi == pytest.approx(3000 * RPM * t, rel=1e-12)
-    done = runner.invoke(APP, ["simulate", COMPRESSOR, "--omega", "3000rpm", "--t-end", "0.05", "--json"])
+    done = runner.invoke(APP, ["simulate", COMPRESSOR, "--omega", "3000rpm", "--t-end", "0.15", "--json"])
     (doc,) = json.loads(done.stdout)
-    assert doc["gas_moment"] == "cycle" and doc["phi0"] == 0.0 and doc["ripple"] > 0
+    assert doc["gas_moment"] == "cycle" and doc["phi0"] == 0.0 and doc["ripple"] > 0 and doc["ripple_settled"]
     for args, needle in ((["--forcing", "cycle"], "needs a spec with a [gas] table"),
                          (["--phi0", "10deg"], "needs a spec with a [gas] table")):
         done = runner.invoke(APP, ["simulate", str(CONFIGS / "table1_delta0.toml"), "--omega", "300rpm", *args])

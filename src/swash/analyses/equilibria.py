@@ -175,8 +175,9 @@ RAMP_ALLOWANCES = 4.0
 """A ramp with no duration lasts the whole run: this many settling allowances at its final speed."""
 
 
-def whole_run_ramp(designs: list[Design], omega0: float, omega1: float, thetas: list[float | None]) -> SpeedProfile:
-    """A linear ramp over the whole run when neither its duration nor the end time is given."""
+def whole_run_ramp(designs: list[Design], omega0: float, omega1: float, starts: list[list[float]]) -> SpeedProfile:
+    """A linear ramp over the whole run when neither its duration nor the end time is given
+    (``starts``: the initial angles of each design)."""
     final = SpeedProfile.constant(omega1)
-    allowance = max(default_t_end(d, final, d.theta_bar if th is None else th) for d in designs for th in thetas)
+    allowance = max(default_t_end(d, final, th) for d, thetas in zip(designs, starts) for th in thetas)
     return SpeedProfile.ramp(omega0, omega1, RAMP_ALLOWANCES * allowance)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
 from .simulation_batch import FORCINGS, integrate_runs, pulse_period
 from .speed_profile import SpeedProfile
+from .transient import Ripple, noise_floor, overshoot, settled_ripple
 
 STATUS_WORDS = {0: "finished", 1: "model limit", -1: "failed"}
 LIMIT_MESSAGE = (f"|θ| reached {math.degrees(FOLLOWER_THETA_LIMIT):.3g}° at t = {{t:.6g}} s: sec⁴θ grows without "
@@ -53,6 +55,8 @@ class Summary:
     status: str
     message: str
     impacts: int
+    overshoot_angle: float | None = None
+    """How far θ went past the equilibrium [rad] (:mod:`.transient`); ``overshoot`` is it over the change."""
 
 
 @dataclass
@@ -67,6 +71,9 @@ class Run:
     phi0: float = 0.0
     ripple_from: float | None = None
     """With the cycle forcing: where the fine grid of the last revolutions starts [s]."""
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    """The integration tolerances of the runs."""
 
     def phi(self, t):
         """The shaft angle φ(t) = φ0 + ∫ω dt (rad)."""
@@ -105,6 +112,8 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+    theta0_source: str = "given"
+    """Where θ(0) came from: given, the operating branch's equilibrium at ω(0), or θ̄."""
 
     @property
     def gas_load(self):
@@ -123,14 +132,18 @@ class Trajectory:
             return phi, np.asarray(instant.moment), np.asarray(instant.torque)
         return phi, load.moment(self.theta)[0], mean_torque(self.theta, cycle_of(d))
 
+    @cached_property
+    def settled_ripple(self) -> Ripple | None:
+        """θ's extremes over the last revolution with the cycle forcing, and whether they are settled
+        (:func:`.transient.settled_ripple`); None without the cycle forcing or a finished run."""
+        return settled_ripple(self, self.run.rtol, self.run.atol)
+
     @property
     def ripple(self) -> float | None:
-        """max − min of θ over the last revolutions with the cycle forcing (rad), if the run got there."""
-        start = self.run.ripple_from
-        if start is None or self.summary.status != "finished":
-            return None
-        tail = self.theta[self.t >= start]
-        return float(tail.max() - tail.min()) if len(tail) else None
+        """max − min of θ over the last whole revolution with the cycle forcing, on the dense output (rad);
+        None when the run has not settled there (or without the cycle forcing)."""
+        r = self.settled_ripple
+        return None if r is None else r.value
 
     @property
     def displacement(self) -> np.ndarray | None:
@@ -145,6 +158,7 @@ class Trajectory:
         s, run = self.summary, self.run
         return self.source.as_dict() | {
             "theta0": self.theta0,
+            "theta0_source": self.theta0_source,
             "theta_dot0": self.theta_dot0,
             "t_end": run.t_end,
             "t_end_source": run.t_end_source,
@@ -156,10 +170,12 @@ class Trajectory:
             "gas_moment": self.run.forcing if self.design.has_gas else None,
             "phi0": self.run.phi0 if self.design.has_gas else None,
             "ripple": self.ripple,
+            "ripple_settled": None if self.settled_ripple is None else self.settled_ripple.settled,
             "final_theta": s.final_theta,
             "min_theta": s.min_theta,
             "max_theta": s.max_theta,
             "overshoot": s.overshoot,
+            "overshoot_angle": s.overshoot_angle,
             "settling_time": s.settling_time,
             "equilibrium": s.equilibrium,
             "settled": s.settled,
@@ -199,7 +215,7 @@ def summarise(d: Design, key: int, cache: EquilibriumCache, t, theta, omega, the
     """The summary of one run (see :class:`Summary`)."""
     eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop, (float(theta.min()), float(theta.max())))
     tracked, lost_w, lost_t = cache.track(key, d, theta0, len(t))
-    overshoot = settling = None
+    settling = None
     settled = False
     if eq is not None:
         change = eq - theta0
@@ -211,12 +227,10 @@ def summarise(d: Design, key: int, cache: EquilibriumCache, t, theta, omega, the
         settled = bool(err[-1] <= band and status == "finished")
         if settled:
             settling = float(t[outside[-1] + 1]) if len(outside) else float(t[np.argmax(after)])
-        past = (theta - eq) * np.sign(change) if change != 0 else np.abs(theta - eq)
-        overshoot = float(max(0.0, past[after].max()) / scale) if after.any() else 0.0
     on_tracked = bool(settled and tracked is not None and abs(tracked - eq) < 1e-6)
     return Summary(
         final_theta=float(theta[-1]), min_theta=float(theta.min()), max_theta=float(theta.max()),
-        overshoot=overshoot, settling_time=settling, equilibrium=eq, tracked=tracked,
+        overshoot=None, settling_time=settling, equilibrium=eq, tracked=tracked,
         branch_lost_speed=lost_w, branch_lost_time=lost_t, settled=settled, on_tracked_branch=on_tracked,
         status=status, message=message, impacts=impacts,
     )
@@ -246,6 +260,8 @@ def simulate(
     profile: SpeedProfile,
     *,
     theta0: list[float] | None = None,
+    starts: list[list[float]] | None = None,
+    theta0_sources: list[str] | None = None,
     theta_dot0: float = 0.0,
     t_end: float | None = None,
     t_end_source: str = "given",
@@ -260,14 +276,17 @@ def simulate(
 ) -> list[Trajectory]:
     """Integrate eq. 10/11 for every (design, θ0) pair in one vectorised batch.
 
-    θ0 defaults to each design's θ̄; ``stops`` gives (θ_min, θ_max, e) per design.
+    θ0 is ``theta0`` for every design, or ``starts`` per design (``theta0_sources`` saying where each
+    came from), else each design's θ̄; ``stops`` gives (θ_min, θ_max, e) per design.
     With followers and no stops a run ends when |θ| reaches 89.9° (the model's limit).
     With a gas cycle ``forcing`` is "cycle" (the cylinders' pulses, φ(t) = φ0 + ∫ω dt) or
     "averaged" (M_gas(θ; Pc)); the designs of one batch all have gas or none has.
     """
     if forcing is not None and forcing not in FORCINGS:
         raise ValueError(f"forcing must be one of {FORCINGS}; got {forcing!r}")
-    runs = [(i, th) for i, d in enumerate(designs) for th in (theta0 if theta0 is not None else [d.theta_bar])]
+    if starts is None:
+        starts = [list(theta0) if theta0 is not None else [d.theta_bar] for d in designs]
+    runs = [(i, th) for i in range(len(designs)) for th in starts[i]]
     di = np.array([i for i, _ in runs])
     if t_end is None:
         t_end = max(default_t_end(designs[i], profile, th) for i, th in runs)
@@ -279,7 +298,7 @@ def simulate(
     cache = EquilibriumCache(profile, t_eval)
     res, stiff = integrate_runs(designs, di, y0, _heading(designs, runs, profile, cache), profile, t_eval, rtol, atol,
                                 stop_rows, progress, forcing or "averaged", phi0)
-    batch = Run(profile, float(t_end), t_end_source, forcing, float(phi0), ripple_from)
+    batch = Run(profile, float(t_end), t_end_source, forcing, float(phi0), ripple_from, rtol, atol)
     omega = profile(res.t)
     impacts_of: dict[int, list] = {}
     for imp in res.impacts:
@@ -304,10 +323,25 @@ def simulate(
             stop = None
         summary = summarise(d, key, cache, t, theta, omega[:n], th0, status, message, len(impacts), profile.end, stop)
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
-        out.append(Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
-                              sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
-                              "rodas" if stiff[r] else "dop853"))
+        traj = Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
+                          sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
+                          "rodas" if stiff[r] else "dop853",
+                          theta0_sources[key] if theta0_sources else ("given" if theta0 is not None else "θ̄"))
+        _overshoot(traj)
+        out.append(traj)
     return out
+
+
+def _overshoot(traj: Trajectory) -> None:
+    """The summary's overshoot (:func:`.transient.overshoot`): past the equilibrium, beyond the settled ripple."""
+    s = traj.summary
+    if s.equilibrium is None:
+        return
+    ripple = traj.settled_ripple
+    band = (ripple.lo, ripple.hi) if ripple is not None and ripple.settled else None
+    o = overshoot(traj.theta, traj.theta0, s.equilibrium, noise_floor(s.equilibrium, traj.run.rtol, traj.run.atol),
+                  band)
+    s.overshoot, s.overshoot_angle = o.fraction, o.angle
 
 
 __all__ = ["Run", "Summary", "Trajectory", "simulate", "summarise", "trajectory_table"]

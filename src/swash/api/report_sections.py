@@ -182,6 +182,15 @@ class Sections:
                                        "|μ| < 1; its verdict is the section's and the index's, not part of the page's"))
         return orbit
 
+    def _inside_stops(self, theta: float) -> str:
+        """The run-up's θ(0) as an option: the check's θ at ω_min, on the stop where it lies beyond one."""
+        stop = self.spec.stop_limits() if hasattr(self.spec, "stop_limits") else None
+        if stop is None:
+            return degrees_text(theta)
+        theta = min(max(theta, stop[0]), stop[1])
+        text = degrees_text(theta)
+        return text if stop[0] <= math.radians(float(text.removesuffix("deg"))) <= stop[1] else f"{math.degrees(theta)!r}deg"
+
     def run_up(self, theta_at_min: float | None):
         """A ramp over the envelope's speeds as long as simulate's whole-run ramp, then held."""
         from ..analyses.equilibria import whole_run_ramp
@@ -189,9 +198,9 @@ class Sections:
 
         self.tell(f"{self.label}: run-up (simulate)")
         d, env = self.d, self.env
-        start = degrees_text(theta_at_min) if theta_at_min is not None else None
-        start_angle = None if start is None else math.radians(float(start.removesuffix("deg")))
-        ramp = whole_run_ramp([d], env.omega_min, env.omega_max, [start_angle]).end
+        start = None if theta_at_min is None else self._inside_stops(theta_at_min)
+        start_angle = d.theta_bar if start is None else math.radians(float(start.removesuffix("deg")))
+        ramp = whole_run_ramp([d], env.omega_min, env.omega_max, [[start_angle]]).end
         ramp_text = seconds_text(min(ramp, RUN_UP_MAX_RAMP))
         forcing = "averaged" if d.has_gas else None
         ln = self.line("run-up", "the run-up over the envelope's speeds (trajectory.png)", "simulate")

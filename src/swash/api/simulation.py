@@ -1,6 +1,8 @@
 """`simulate` in the Python API: the speed profile, the initial angles, the end time and the limits.
 
-Defaults: θ(0) = θ̄ and θ'(0) = 0; tolerances rtol 1e-8, atol 1e-10; 2,001 output samples; an end
+Defaults: θ(0) is the operating branch's equilibrium at ω(0) for a spec with an [operating] table (the
+branch `check` follows from rest, where the compressor runs), else θ̄ (also where that branch has folded
+below ω(0)), kept inside the spec's stops; θ'(0) = 0; tolerances rtol 1e-8, atol 1e-10; 2,001 output samples; an end
 time long enough to settle (the profile's end plus five 2 % settling times at the final speed;
 a ramp given neither its duration nor the end lasts the whole run, four such allowances long);
 with [gas] the cylinders' pulses (``forcing="cycle"``) from φ0 = 0. The analyses are imported
@@ -59,13 +61,13 @@ def _tolerances(rtol, atol) -> None:
             raise InputError(f"{option} must be from {lo:g} to {hi:g}; got {value!r}")
 
 
-def _check_length(designs, speeds, angles, t_end: float) -> None:
+def _check_length(designs, speeds, starts, t_end: float) -> None:
     """Refuse a run whose fastest small oscillation would take more steps than can finish."""
     from ..analyses.equilibria import nearest_stable, oscillation_frequency
 
     fastest = max(float(speeds.omega.max()), speeds.final)
-    for d in designs:
-        for a in angles or [d.theta_bar]:
+    for d, angles in zip(designs, starts):
+        for a in angles:
             eq = nearest_stable(d, speeds.final, a)
             rate = max(oscillation_frequency(d, float(speeds.omega[0]), a),
                        0.0 if eq is None else oscillation_frequency(d, fastest, eq))
@@ -114,15 +116,56 @@ def _undamped_note(designs, note: str) -> str:
     return note
 
 
-def _check_starts(items, designs, angles) -> None:
+THETA0_GIVEN = "given (--theta0)"
+THETA0_OPERATING = "the operating branch's equilibrium at ω(0) (the spec has [operating])"
+THETA0_BAR = "θ̄"
+
+
+def _default_start(item, d, w0: float) -> tuple[float, str]:
+    """θ(0) when --theta0 is not given (module doc) and where it came from."""
+    import numpy as np
+
+    from ..analyses.operating_branch import OperatingBranch
+    from ..model import Coefficients
+
+    stop = item.stop_limits() if isinstance(item, Spec) else None
+    theta, source = d.theta_bar, THETA0_BAR
+    if isinstance(item, Spec) and item.operating is not None and d.k > 0:
+        at = float(OperatingBranch(Coefficients.of([d])).theta_at(w0)[0])
+        if np.isfinite(at):
+            theta, source = at, THETA0_OPERATING
+        else:
+            source = f"θ̄ (the operating branch has folded below ω(0) = {w0 * 30 / math.pi:.6g} rpm)"
+    if stop is not None and not stop[0] <= theta <= stop[1]:
+        theta = min(max(theta, stop[0]), stop[1])
+        source += ", on the stop it lies beyond"
+    return float(theta), source
+
+
+def _starts(items, designs, angles, w0: float) -> tuple[list[list[float]], list[str]]:
+    """The initial angles of each design (--theta0, else :func:`_default_start`) and their source."""
+    if angles:
+        return [list(angles)] * len(designs), [THETA0_GIVEN] * len(designs)
     for item, d in zip(items, designs):
+        _needs_crankcase(item, d)
+    pairs = [_default_start(item, d, w0) for item, d in zip(items, designs)]
+    return [[a] for a, _ in pairs], [why for _, why in pairs]
+
+
+def _needs_crankcase(item, d) -> None:
+    if d.has_gas and d.crankcase is None:
+        where = item.source if isinstance(item, Spec) and item.source else "design"
+        raise InputError(f"{where}: `gas.crankcase` is needed for simulate: the crankcase pressure sets the gas "
+                         "moment on the plate; give it in the spec's [gas] table")
+
+
+def _check_starts(items, designs, starts) -> None:
+    for item, d, angles in zip(items, designs, starts):
         where = item.source if isinstance(item, Spec) and item.source else "design"
         limit = theta_limit(d.has_followers)
         stop = item.stop_limits() if isinstance(item, Spec) else None
-        if d.has_gas and d.crankcase is None:
-            raise InputError(f"{where}: `gas.crankcase` is needed for simulate: the crankcase pressure sets the gas "
-                             "moment on the plate; give it in the spec's [gas] table")
-        for a in angles or [d.theta_bar]:
+        _needs_crankcase(item, d)
+        for a in angles:
             if d.has_gas and a < 0.0:
                 raise InputError(f"{where}: --theta0 must be >= 0 deg with [gas] (the cycle holds for 0 <= theta < 90 "
                                  f"deg); got {math.degrees(a):g} deg")
@@ -188,22 +231,24 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
         raise InputError(f"--theta-dot0 must be finite and at most {MAX_START_RATE:g} rad/s in magnitude; got {theta_dot0!r}")
     speeds = _profile(omega, profile, ramp_time, t_end)
     angles = options.initial_angles("--theta0", theta0) if isinstance(theta0, str) else theta0
-    _check_starts(items, designs, angles)
+    starts, sources_of_theta0 = _starts(items, designs, angles, speeds[0] if isinstance(speeds, tuple)
+                                        else float(speeds(0.0)))
+    _check_starts(items, designs, starts)
     note = T_END_GIVEN if t_end is not None else T_END_DEFAULT
     if isinstance(speeds, tuple):
-        speeds = whole_run_ramp(designs, *speeds, angles or [None])
+        speeds = whole_run_ramp(designs, *speeds, starts)
         t_end, note = speeds.end, T_END_RAMP
     if t_end is None:
-        t_end = max(default_t_end(d, speeds, a) for d in designs for a in (angles or [d.theta_bar]))
+        t_end = max(default_t_end(d, speeds, a) for d, angles in zip(designs, starts) for a in angles)
         note = _undamped_note(designs, note)
     if not t_end <= MAX_TIME:
         raise InputError(f"the run would last {t_end:.3g} s, more than the {MAX_TIME:g} s allowed: give --t-end")
-    _check_length(designs, speeds, angles, t_end)
-    count = len(designs) * (len(angles) if angles else 1)
+    _check_length(designs, speeds, starts, t_end)
+    count = sum(len(a) for a in starts)
     if count * samples > MAX_STORED_SAMPLES:
         raise InputError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "
                          "may hold; use fewer --theta0 values or --samples")
     stops = [s.stop_limits() if isinstance(s, Spec) else None for s in items]
-    return run_batch(designs, speeds, theta0=angles, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
+    return run_batch(designs, speeds, starts=starts, theta0_sources=sources_of_theta0, theta_dot0=theta_dot0, t_end=t_end, t_end_source=note, rtol=rtol,
                     atol=atol, samples=samples, stops=stops, sources=sources, progress=progress, forcing=forcing,
                     phi0=phi0)

@@ -50,7 +50,7 @@ def command(
                                                  "settle)", show_default=False)] = None,
     theta0: Annotated[
         Optional[str], typer.Option("--theta0", help="initial angle, e.g. 15deg, or a grid -10deg:40deg:1deg "
-                                    "(default θ̄)", show_default=False)
+                                    "(default: with [operating] the operating branch's equilibrium at ω(0), else θ̄)", show_default=False)
     ] = None,
     theta_dot0: Annotated[Optional[str], typer.Option(
         "--theta-dot0", help=f"initial angular velocity of the plate, e.g. 10deg/s or 0.2rad/s (default "
@@ -118,12 +118,33 @@ def _branch(r: dict) -> str:
     return "followed" if r["on_tracked_branch"] else ("not settled" if not r["settled"] else "other")
 
 
+def _zero(value: float, digits: int = 3) -> str:
+    """A figure that is exactly 0 (no overshoot) printed as 0, not as a number of digits."""
+    return "0" if value == 0.0 else f"{value:.{digits}g}"
+
+
+def _overshoot(r: dict) -> str:
+    """The overshoot in % of the change with its angle beside it ("43.8 (0.125°)"); 0 as 0."""
+    fraction, angle = r["overshoot"], r["overshoot_angle"]
+    if angle is None:
+        return "-"
+    if angle == 0.0:
+        return "0"
+    return f"{'-' if fraction is None else _zero(100.0 * fraction)} ({_zero(math.degrees(angle))}°)"
+
+
+def _ripple(r: dict) -> str:
+    if r["ripple"] is not None:
+        return f"{math.degrees(r['ripple']):.3g}"
+    return "not settled" if r["ripple_settled"] is False else "-"
+
+
 def show(rows: list[dict], run) -> None:
     def deg(v):
         return "-" if v is None else f"{math.degrees(v):.5g}"
 
     table = Table(title=cell(f"Simulation: {run.profile.description}, t_end = {run.t_end:.4g} s ({run.t_end_source})"))
-    ripple = any(r["ripple"] is not None for r in rows)
+    ripple = any(r["ripple_settled"] is not None for r in rows)
     for col in ("spec", "θ0 \\[deg]", "final θ \\[deg]", "min θ \\[deg]", "max θ \\[deg]", "overshoot \\[%]",
                 "2 % settling \\[s]", "equilibrium \\[deg]") + (("ripple \\[deg]",) if ripple else ()) + ("branch", "status"):
         table.add_column(col, justify="left" if col in ("spec", "branch", "status") else "right")
@@ -131,12 +152,15 @@ def show(rows: list[dict], run) -> None:
     for r in shown:
         table.add_row(
             cell(r["name"] or r["file"]), deg(r["theta0"]), deg(r["final_theta"]), deg(r["min_theta"]), deg(r["max_theta"]),
-            "-" if r["overshoot"] is None else f"{100 * r['overshoot']:.3g}",
+            _overshoot(r),
             "-" if r["settling_time"] is None else f"{r['settling_time']:.4g}",
             deg(r["equilibrium"]) + (" (settled)" if r["settled"] else ""),
-            *((f"{math.degrees(r['ripple']):.3g}" if r["ripple"] is not None else "-",) if ripple else ()),
+            *((_ripple(r),) if ripple else ()),
             _branch(r), r["status"] + (f", {plural(len(r['impacts']), 'impact')}" if r["impacts"] else ""),
         )
     show_table(table)
+    for r in rows:
+        if not r["theta0_source"].startswith("given"):
+            say(f"θ(0) of {r['name'] or r['file']}: {math.degrees(r['theta0']):.6g}°, {r['theta0_source']}")
     if len(rows) > SHOWN:
         say(f"({plural(len(rows) - SHOWN, 'more run')} in --json)")
