@@ -43,8 +43,11 @@ from ..model.coefficients import inertia_terms
 from ..model.gas_load import cycle_of
 from ..model.parameters import FOLLOWER_THETA_LIMIT
 from ..model.plate import ConstantSpeed, PlateSystem
-from ..numerics.periodic import OrbitBranch, PeriodicOrbit, PeriodicProblem, periodic_orbit, trace_orbits
+from ..numerics.periodic import (
+    OrbitBranch, PeriodicOrbit, PeriodicProblem, periodic_orbit, stability_verdict, trace_orbits,
+)
 from .results import Source, Table
+from .shooting_cost import ORBIT_STEPS, PERIODS_PER_POINT, SWEEP_STEPS, shooting_cost
 
 PARAMS = ("omega", "crankcase")
 """What --sweep may follow."""
@@ -171,6 +174,8 @@ class OrbitPoint:
     torque_max: float
     torque_harmonics: tuple[Harmonic, ...]
     theta_harmonics: tuple[Harmonic, ...]
+    multiplier_accuracy: float = 0.0
+    """How far a multiplier may lie from the computed one (:func:`swash.numerics.periodic.multiplier_accuracy`)."""
 
     @property
     def ripple(self) -> float:
@@ -185,8 +190,14 @@ class OrbitPoint:
         return float(np.max(np.abs(self.multipliers)))
 
     @property
+    def verdict(self) -> str:
+        """stable (every |μ| inside the unit circle by more than the accuracy), unstable (one outside by
+        more), or neutral (the multipliers cannot tell: an undamped plate, det M = 1)."""
+        return stability_verdict(self.multipliers, self.multiplier_accuracy)
+
+    @property
     def stable(self) -> bool:
-        return bool(np.all(np.abs(self.multipliers) < 1.0))
+        return self.verdict == "stable"
 
     @property
     def averaging_error(self) -> float | None:
@@ -204,7 +215,8 @@ class OrbitPoint:
             "theta_mean": self.theta_mean, "theta_min": self.theta_min, "theta_max": self.theta_max,
             "theta_min_phi": self.theta_min_phi, "theta_max_phi": self.theta_max_phi, "ripple": self.ripple,
             "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
-            "max_abs_multiplier": self.max_abs_multiplier, "stable": self.stable,
+            "max_abs_multiplier": self.max_abs_multiplier, "multiplier_accuracy": self.multiplier_accuracy,
+            "stable": self.stable,
             "trace_integral": self.trace_integral,
             "averaged_equilibrium": self.averaged_equilibrium, "averaging_error": self.averaging_error,
             "natural_frequency": self.natural_frequency,
@@ -305,7 +317,7 @@ def orbit_point(orbit: PeriodicOrbit, plate: Plate, omega: float, crankcase: flo
     return OrbitPoint(omega, crankcase, orbit.period, orbit.iterations, float(orbit.y0[0]), float(orbit.y0[1]),
                       float(orbit.mean[0]), th_min, th_max, (omega * t_min) % P, (omega * t_max) % P,
                       np.asarray(orbit.multipliers, dtype=complex), float(orbit.trace_integral), averaged, wn,
-                      mean, tq_min, tq_max, tq_h, th_h)
+                      mean, tq_min, tq_max, tq_h, th_h, float(orbit.accuracy))
 
 
 def orbit_curve(orbit: PeriodicOrbit, plate: Plate, omega: float, crankcase: float) -> OrbitCurve:
@@ -427,8 +439,8 @@ class PeriodicResult:
             "found": self.found, "status": self.status, "message": self.message,
         }
         keys = ("theta0", "theta_dot0", "theta_mean", "theta_min", "theta_max", "theta_min_phi", "theta_max_phi",
-                "ripple", "multipliers", "max_abs_multiplier", "trace_integral", "averaged_equilibrium",
-                "averaging_error", "natural_frequency", "mean_torque", "torque_min", "torque_max",
+                "ripple", "multipliers", "max_abs_multiplier", "multiplier_accuracy", "trace_integral",
+                "averaged_equilibrium", "averaging_error", "natural_frequency", "mean_torque", "torque_min", "torque_max",
                 "torque_peak_to_peak", "indicated_power", "torque_harmonics", "theta_harmonics", "newton_iterations")
         point = o.as_dict() if o else {"averaged_equilibrium": self.start}
         doc |= {key: point.get(key) for key in keys}
@@ -477,37 +489,67 @@ def _no_equilibrium(d: Design, omega: float, crankcase: float) -> str:
             "the plate holds no stroke there (it runs onto a stroke limit), so there is no ripple about one")
 
 
-def periodic_at(d: Design, omega: float, crankcase: float, near: float | None = None, **info) -> PeriodicResult:
+def _on_stop(omega: float, crankcase: float, start: float, stop: float) -> str:
+    return (f"the plate rests on the stop at {math.degrees(stop):.6g}° at {omega * 30 / math.pi:.6g} rpm and Pc = "
+            f"{crankcase / 1e5:.6g} bar: its averaged equilibrium {math.degrees(start):.6g}° lies beyond it, so the "
+            "pulses press it onto the stop and there is no free orbit")
+
+
+def _past_stop(lo: float, hi: float, stops) -> str | None:
+    """Why an orbit between lo and hi is not free: it reaches a stop (None when it does not)."""
+    if stops is None or (stops[0] < lo and hi < stops[1]):
+        return None
+    stop = stops[0] if lo <= stops[0] else stops[1]
+    return (f"the orbit ({math.degrees(lo):.6g}° to {math.degrees(hi):.6g}°) reaches the stop at "
+            f"{math.degrees(stop):.6g}°: the plate strikes it every pulse, there is no free orbit")
+
+
+def periodic_at(d: Design, omega: float, crankcase: float, near: float | None = None, stops=None,
+                **info) -> PeriodicResult:
     """The periodic orbit at (ω, Pc) from the stable averaged equilibrium nearest ``near`` (rad).
 
+    ``stops``: (θ_min, θ_max) of the spec's [stops]: an averaged equilibrium beyond one is status
+    ``on_stop`` (the plate rests there), an orbit that reaches one is not free (``not_found``).
     ``info``: omega_source, crankcase_source and source, passed to the result.
     """
+    from .stops import resting_stop
+
     info = {"omega_source": "option", "crankcase_source": "option"} | info
     dc = d.with_values(crankcase=crankcase)
     start, _ = _start(dc, omega, near)
     if start is None:
         return PeriodicResult(d, omega, crankcase=crankcase, status="no_equilibrium",
                               message=_no_equilibrium(d, omega, crankcase), orbit=None, **info)
+    stop = resting_stop(start, stops)
+    if stop is not None:
+        return PeriodicResult(d, omega, crankcase=crankcase, status="on_stop", orbit=None, start=start,
+                              message=_on_stop(omega, crankcase, start, stop), **info)
+    cost = shooting_cost(dc, omega, start)
+    if cost.steps > ORBIT_STEPS:
+        return PeriodicResult(d, omega, crankcase=crankcase, status="not_found", message=cost.message(ORBIT_STEPS),
+                              orbit=None, start=start, **info)
     plate = Plate.of(dc)
     orbit = periodic_orbit(plate.problem(omega, crankcase), (start, 0.0))
-    why = None if not orbit.converged else _inside(orbit)
+    why = None if not orbit.converged else (_inside(orbit) or _past_stop(orbit.extrema(0)[1], orbit.extrema(0)[3], stops))
     if not orbit.converged or why:
         message = (f"no periodic orbit found from the averaged equilibrium θ = {math.degrees(start):.6g}°: "
                    f"{why or orbit.message}")
         return PeriodicResult(d, omega, crankcase=crankcase, status="not_found", message=message, orbit=None,
                               start=start, **info)
     point = orbit_point(orbit, plate, omega, crankcase, start)
-    status = "stable" if point.stable else "unstable"
-    message = (f"converged in {orbit.iterations} Newton iterations; " +
-               ("stable: every |μ| < 1" if point.stable else f"unstable: max |μ| = {point.max_abs_multiplier:.6g}"))
+    status = point.verdict
+    message = f"converged in {orbit.iterations} Newton iterations; " + _verdict_words(point)
     return PeriodicResult(d, omega, crankcase=crankcase, status=status, message=message, orbit=point,
                           curve=orbit_curve(orbit, plate, omega, crankcase), **info)
 
 
 def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: float, crankcase: float,
-                   near: float | None = None, points: int = SWEEP_POINTS, **info) -> PeriodicResult:
+                   near: float | None = None, points: int = SWEEP_POINTS, stops=None, **info) -> PeriodicResult:
     """The orbit followed along ``param`` (omega or crankcase) over ``span``; the other parameter fixed
-    at ``omega`` or ``crankcase``. Starts at span[0] from the averaged equilibrium nearest ``near``."""
+    at ``omega`` or ``crankcase``. Starts at span[0] from the averaged equilibrium nearest ``near``; the
+    sweep ends where an orbit reaches a stop (``stops`` as in :func:`periodic_at`)."""
+    from .stops import resting_stop
+
     if param not in PARAMS:
         raise ValueError(f"param must be one of {PARAMS}; got {param!r}")
     info = {"omega_source": "option", "crankcase_source": "option"} | info
@@ -522,6 +564,15 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
     if start is None:
         return PeriodicResult(d, w0, crankcase=pc0, status="no_equilibrium", orbit=None,
                               message=_no_equilibrium(d, w0, pc0) + " (the start of the sweep)", **info)
+    stop = resting_stop(start, stops)
+    if stop is not None:
+        return PeriodicResult(d, w0, crankcase=pc0, status="on_stop", orbit=None, start=start,
+                              message=_on_stop(w0, pc0, start, stop) + " (the start of the sweep)", **info)
+    too_long = _sweep_cost(d, at, (p0, p1), start, points)
+    if too_long:
+        untraced = Sweep(param, p0, p1, (), (), 2, too_long)
+        return PeriodicResult(d, w0, crankcase=pc0, status="not_found", orbit=None, sweep=untraced, message=too_long,
+                              start=start, **info)
     plates: dict[float, Plate] = {}
 
     def plate_at(pc):
@@ -536,8 +587,12 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
 
     branch: OrbitBranch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1),
                                        rtol=SWEEP_TOL, atol=SWEEP_TOL, tol=SWEEP_TOL)
-    pts, avg = [], start
+    pts, avg, struck = [], start, None
     for p, o in zip(branch.param.tolist(), branch.orbits):
+        struck = _past_stop(o.extrema(0)[1], o.extrema(0)[3], stops)
+        if struck:
+            struck = f"at {p * 30 / math.pi:.6g} rpm: {struck}" if param == "omega" else f"at {p / 1e5:.6g} bar: {struck}"
+            break
         w, pc = at(p)
         dp = d.with_values(crankcase=pc)
         avg = averaged_equilibrium(dp, w, avg if avg is not None else float(o.mean[0]))
@@ -553,23 +608,55 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
         wn = None if avg is None else natural_frequency(dp, w, avg)
         specials.append(SpecialPoint(s.type, s.param, w, pc, float(s.y0[0]), float(s.y0[1]),
                                      np.asarray(s.multipliers, dtype=complex), avg, wn, d.n))
-    sweep = Sweep(param, p0, p1, tuple(pts), tuple(specials), branch.status, _sweep_message(branch, param))
+    specials = [sp for sp in specials if not pts or (sp.param - p0) * (sp.param - getattr(pts[-1], param)) <= 0]
+    sweep = Sweep(param, p0, p1, tuple(pts), tuple(specials), 3 if struck else branch.status,
+                  struck or _sweep_message(branch, param))
     if not pts:
         return PeriodicResult(d, w0, crankcase=pc0, status="not_found", orbit=None, sweep=sweep,
                               message=f"no periodic orbit at the start of the sweep: {branch.message}", **info)
     worst = max(pts, key=lambda q: q.max_abs_multiplier)
-    unstable = [q for q in pts if not q.stable]
+    unstable = [q for q in pts if q.verdict == "unstable"]
+    neutral = [q for q in pts if q.verdict == "neutral"]
     if not sweep.complete:
         status = "not_found"
         message = f"the sweep stopped: {sweep.message}"
-    elif unstable:
-        status = "unstable"
-        message = f"unstable orbits at {len(unstable)} of {len(pts)} points; max |μ| = {worst.max_abs_multiplier:.6g}"
+    elif unstable or neutral:
+        status = "unstable" if unstable else "neutral"
+        message = (f"{status} orbits at {len(unstable or neutral)} of {len(pts)} points; max |μ| = "
+                   f"{worst.max_abs_multiplier:.6g}")
     else:
         status = "stable"
         message = f"stable at all {len(pts)} points; max |μ| = {worst.max_abs_multiplier:.6g}"
     return PeriodicResult(d, worst.omega, crankcase=worst.crankcase, status=status, message=message, orbit=worst,
                           sweep=sweep, **info)
+
+
+def _verdict_words(point: OrbitPoint) -> str:
+    acc, top = point.multiplier_accuracy, point.max_abs_multiplier
+    if point.verdict == "stable":
+        return f"stable: every |μ| < 1 (max |μ| = {top:.6g}, accurate to {acc:.2g})"
+    if point.verdict == "unstable":
+        return f"unstable: max |μ| = {top:.6g} (accurate to {acc:.2g})"
+    return (f"neutral: max |μ| = {top:.15g} lies within the multipliers' accuracy {acc:.2g} of 1 (an undamped plate "
+            "keeps det M = 1): neither stable nor unstable as computed")
+
+
+def _sweep_cost(d: Design, at, span, start: float, points: int) -> str | None:
+    """Why the sweep is not traced (its orbits would take too many steps, :mod:`.shooting_cost`), or None."""
+    costs = []
+    for p in span:
+        w, pc = at(p)
+        dp = d.with_values(crankcase=pc)
+        theta, _ = _start(dp, w, start)
+        costs.append(shooting_cost(dp, w, start if theta is None else theta))
+    worst = max(costs, key=lambda c: c.steps)
+    option = "start of --sweep" if at(span[0])[0] != at(span[1])[0] else "--omega"
+    if worst.steps > ORBIT_STEPS:
+        return worst.message(ORBIT_STEPS, option=option)
+    count = points * PERIODS_PER_POINT
+    if count * worst.steps > SWEEP_STEPS:
+        return worst.message(SWEEP_STEPS, count, f"the sweep's {points} orbits", option)
+    return None
 
 
 def _sweep_message(branch: OrbitBranch, param: str) -> str:

@@ -1,14 +1,15 @@
 """`check` in the Python API: the envelope check of each spec, vectorised over specs sharing an envelope.
 
 The envelope is resolved bound by bound (:func:`swash.api.inputs.envelope`): the options, else
-the spec's [operating] table, else 0 to 1,500 rpm and 0° to 30°.
+the spec's [operating] table, else 0 to 1,500 rpm and 0° to 30°. With [stops] the plate rests on a
+stop where the operating branch lies beyond it (:mod:`swash.analyses.stops`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .inputs import about, design_of, envelope, listed, needs_spring, source_of
+from .inputs import about, design_of, envelope, listed, needs_spring, source_of, stops_of
 from .suggest import suggestions
 
 
@@ -20,6 +21,7 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
     """
     from ..analyses.check import CheckReport
     from ..analyses.check import check as run_check
+    from ..analyses.stops import on_stops
 
     items = listed(specs)
     envs = []
@@ -33,6 +35,7 @@ def check(specs, omega=None, theta=None, suggest: bool = False, suggest_dir: str
         idx = [i for i, k in enumerate(keys) if k == key]
         for i, res in zip(idx, run_check([design_of(items[i]) for i in idx], key[0])):
             results[i] = res
+    results = [on_stops(res, stops_of(s), (env.theta_min, env.theta_max)) for s, env, res in zip(items, envs, results)]
     reports = [CheckReport(env, res, None, source_of(s)) for s, env, res in zip(items, envs, results)]
     if suggest:
         reports = suggestions(items, reports, suggest_dir)

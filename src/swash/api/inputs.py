@@ -220,3 +220,9 @@ def envelope(spec: Spec | Design, omega=None, theta=None) -> Envelope:
                          f"got {math.degrees(t_lo):.6g}:{math.degrees(t_hi):.6g} deg")
     in_model(design_of(spec), where, t_lo, t_hi)
     return Envelope(w_lo, w_hi, t_lo, t_hi, f"omega: {src_w}, theta: {src_t}")
+
+
+def stops_of(item) -> tuple[float, float] | None:
+    """(θ_min, θ_max) of a spec's [stops] (±inf for a missing one), None without the table or for a Design."""
+    limits = item.stop_limits() if isinstance(item, Spec) else None
+    return None if limits is None else (limits[0], limits[1])

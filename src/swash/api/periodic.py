@@ -20,7 +20,8 @@ from ..io.options import did_you_mean
 from ..model import Design
 from ..model.parameters import RPM
 from .inputs import (
-    about, envelope, gas_design, listed, operating_of, operating_speed, pressure, source_of, span, speed, value,
+    about, envelope, gas_design, listed, operating_of, operating_speed, pressure, source_of, span, speed, stops_of,
+    value,
 )
 from .notes import noted, pressures_outside, speeds_outside
 
@@ -141,7 +142,8 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
         jobs.append((item, d, w_used, w_source, pc_used, pc_source, None if name is None else (name, ends, where)))
     out = []
     for item, d, w_used, w_source, pc_used, pc_source, swept in jobs:
-        info = {"omega_source": w_source, "crankcase_source": pc_source, "source": source_of(item)}
+        info = {"omega_source": w_source, "crankcase_source": pc_source, "source": source_of(item),
+                "stops": stops_of(item)}
         if swept is None:
             result = periodic_at(d, w_used, pc_used, **info)
         else:

@@ -72,6 +72,10 @@ def _verdict(r) -> str:
         return "[green]STABLE[/]"
     if r.status == "unstable":
         return "[red]UNSTABLE[/]"
+    if r.status == "neutral":
+        return "[yellow]NEUTRAL[/]"
+    if r.status == "on_stop":
+        return "[red]ON A STOP[/]"
     return "[red]NOT FOUND[/]" if r.status == "not_found" else "[red]NO EQUILIBRIUM[/]"
 
 

@@ -100,6 +100,14 @@ class PeriodicOrbit:
     mean: np.ndarray
     nfev: int
     flow: Flow = field(repr=False)
+    accuracy: float = math.nan
+    """How far each multiplier may be from the computed one (:func:`multiplier_accuracy`)."""
+
+    @property
+    def verdict(self) -> str:
+        """"stable" when every |μ| < 1 by more than the accuracy, "unstable" when one |μ| > 1 by more,
+        else "neutral": the computed multipliers cannot tell (an undamped orbit: det M = 1)."""
+        return stability_verdict(self.multipliers, self.accuracy)
 
     def sol(self, t) -> np.ndarray:
         """The orbit at times t (any real values: it is periodic), shape (d,) or (d, k)."""
@@ -110,16 +118,63 @@ class PeriodicOrbit:
         return self.flow.extrema(component, self.y0 - self.flow.y0)
 
 
-def _orbit(problem, converged, it, res, message, y0, flow, nfev) -> PeriodicOrbit:
-    """The result at y0 from a flow that started at flow.y0 (the mean moved along Phi)."""
+def multiplier_accuracy(M: np.ndarray, trace_integral: float, rtol: float) -> float:
+    """A bound on the error of the eigenvalues of a monodromy matrix integrated at ``rtol``.
+
+    M is accurate to about ε‖M‖, ε the larger of rtol and Liouville's witness |det M − exp(∫ tr J)|/‖M‖ᵈ
+    (the exact flow has det M = exp(∫ tr J), and an error δM moves det M by about ‖M‖ᵈ⁻¹‖δM‖; measured on
+    the compressor: ‖δM‖/‖M‖ ≈ 1e-13 at rtol 1e-12 against rtol 1e-14). M is first balanced (:func:`_balanced`). An eigenvalue then moves by at most cond(V) ε‖M‖ (Bauer-Fike, V the
+    eigenvectors), and by about √ε ‖M‖ where two meet (a Jordan block): the smaller of the two.
+    """
+    if not np.all(np.isfinite(M)):
+        return math.nan
+    B = _balanced(M)
+    size = float(np.linalg.norm(B, 2))
+    witness = abs(float(np.linalg.det(M)) - math.exp(trace_integral)) / size**len(M) if size > 0.0 else 0.0
+    eps = max(float(rtol), witness if math.isfinite(witness) else 1.0)
+    _, V = np.linalg.eig(B)
+    cond = float(np.linalg.cond(V))
+    return min(cond * eps, math.sqrt(eps)) * size
+
+
+def _balanced(M: np.ndarray, sweeps: int = 4) -> np.ndarray:
+    """D⁻¹ M D with D diagonal, rows and columns of equal off-diagonal size (Osborne): the same eigenvalues,
+    with the states in comparable units (θ' is some hundred times θ), so that the bound is not that of the
+    units. Each entry is integrated to its own relative accuracy, which the scaling keeps."""
+    B = np.array(M, dtype=float)
+    for _ in range(sweeps):
+        for i in range(len(B)):
+            col = math.hypot(*np.delete(B[:, i], i)) if len(B) > 1 else 0.0
+            row = math.hypot(*np.delete(B[i, :], i)) if len(B) > 1 else 0.0
+            if col > 0.0 and row > 0.0:
+                f = math.sqrt(row / col)
+                B[:, i] *= f
+                B[i, :] /= f
+    return B
+
+
+def stability_verdict(multipliers: np.ndarray, accuracy: float) -> str:
+    """"stable", "neutral" or "unstable" from |μ| and the multipliers' accuracy (see PeriodicOrbit.verdict)."""
+    top = float(np.max(np.abs(multipliers)))
+    if not (math.isfinite(top) and math.isfinite(accuracy)):
+        return "unstable"
+    if top < 1.0 - accuracy:
+        return "stable"
+    return "unstable" if top > 1.0 + accuracy else "neutral"
+
+
+def _orbit(problem, converged, it, res, message, y0, flow, nfev, rtol=RTOL) -> PeriodicOrbit:
+    """The result at y0 from a flow that started at flow.y0 (the mean moved along Phi), integrated at rtol."""
     d = len(y0)
     ok = flow.success and flow.monodromy is not None
     M = flow.monodromy if ok else np.full((d, d), np.nan)
     mu = np.linalg.eigvals(M) if ok else np.full(d, np.nan + 0j)
     mean = ((flow.y_integral + flow.phi_integral @ (y0 - flow.y0)) / problem.period
             if ok else np.full(d, np.nan))
+    accuracy = multiplier_accuracy(M, flow.trace_integral, rtol) if ok else math.nan
     return PeriodicOrbit(converged, it, res, message, y0, problem.period, M, mu.astype(complex),
-                         bool(np.all(np.abs(mu) < 1)), flow.trace_integral, mean, nfev, flow)
+                         stability_verdict(mu, accuracy) == "stable", flow.trace_integral, mean, nfev, flow,
+                         accuracy)
 
 
 def _inexact_rtol(e, rtol, tol) -> tuple[float, bool]:
@@ -172,7 +227,7 @@ def _shoot(problem, y0, rtol, atol, tol, scale, maxiter, fail_fast=False,
         theta = step / step_prev if step_prev else 0.0
         small = step <= tol or (0 < theta < 1 and theta / (1 - theta) * step <= tol)
         if small and tol_k <= rtol and step <= CONSISTENT * tol:
-            return _orbit(problem, True, it, res, "converged", y + dy, flow, nfev)
+            return _orbit(problem, True, it, res, "converged", y + dy, flow, nfev, tol_k)
         if not np.all(np.isfinite(dy)) or (fail_fast and theta >= 1):
             return _orbit(problem, False, it, res, f"Newton diverges (step {step:.3g})", y,
                           flow, nfev)
@@ -340,7 +395,7 @@ def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
         step = max(sw.dist(y + dz, y), abs(dp) / sw.p_scale)
         y, p, theta = y + dz, p + dp, step / step_prev if step_prev else 0.0
         if step <= sw.tol or (0 < theta < 1 and theta / (1 - theta) * step <= sw.tol):
-            return p, _orbit(sw.build(p), True, it, math.nan, "converged", y, flows[0], 0)
+            return p, _orbit(sw.build(p), True, it, math.nan, "converged", y, flows[0], 0, sw.rtol)
         if not np.isfinite(step) or theta >= 1:
             return None
         step_prev = step

@@ -162,7 +162,7 @@ def illinois(fn: Callable[[float], float], a: float, b: float, fa: float, fb: fl
     """
     side, x = 0, b
     for _ in range(maxit):
-        x = (a * fb - b * fa) / (fb - fa)
+        x = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if inside:
             lo, hi = min(a, b), max(a, b)
             x = min(max(x, lo + inside * (hi - lo)), hi - inside * (hi - lo))

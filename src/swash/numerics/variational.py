@@ -31,6 +31,9 @@ SWITCH_MAXIT = 60  # regula falsi steps that place a step's end on a switch
 SWITCH_EXTEND = 0.05  # a switch is located on a step's dense output at most this far past its end
 BREAKPOINT_GAP = 64  # breakpoints closer than this many ulp are one (the smallest step is 10 ulp)
 SWITCH_MARGIN = 1e-11  # steps end this fraction of a step short of a switch, and go on past it
+HOPELESS = MIN_FACTOR ** (1.0 / ERROR_EXPONENT)
+"""An error norm beyond which the step control cuts the step by MIN_FACTOR whatever it crossed (a step
+that diverged, NaN included): such a step is rejected before it is searched for switches."""
 
 
 @lru_cache(maxsize=1)
@@ -215,11 +218,17 @@ def _critical_points(F):
 
 
 def _augmented(fun, jac, d, variational):
-    """Derivative of z = (y, Phi row-major) with the quadrature terms (tr J, y, Phi) appended."""
+    """Derivative of z = (y, Phi row-major) with the quadrature terms (tr J, y, Phi) appended. At a state
+    that is not finite (a stage of a step that diverged) it is NaN without calling fun, which need not
+    take such states: the step's error is then NaN and the step is rejected."""
     idx = range(d)
+    size = d + d * d + 1 + d + d * d if variational else 2 * d
+    lost = [math.nan] * size
 
     def rhs(t, z):
         y = z[:d]
+        if not all(map(math.isfinite, y)):
+            return lost
         f = list(map(float, fun(t, y)))
         if not variational:
             return f + y
@@ -230,6 +239,8 @@ def _augmented(fun, jac, d, variational):
 
     def rhs2(t, z):  # the same for d = 2, unrolled: this runs 12 times a step
         y = z[:2]
+        if not (math.isfinite(y[0]) and math.isfinite(y[1])):
+            return lost
         f0, f1 = fun(t, y)
         (a, b), (c, e) = jac(t, y)
         a, b, c, e = float(a), float(b), float(c), float(e)
@@ -408,8 +419,9 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
                 t_new = end if h == end - t else t + h
                 K, z_new, e5, e3 = step(rhs, t, h, z, z[:m], k0, t_new)
                 nfev += n_stages
-                if g is not None:
-                    g_new = [float(v) for v in switches(t_new, z_new[:d])]
+                err = _error_norm(e5, e3, h, z, z_new, d, rtol, tols)
+                if g is not None and err < HOPELESS:  # a step the control cuts by MIN_FACTOR anyway is not
+                    g_new = [float(v) for v in switches(t_new, z_new[:d])]  # searched for switches
                     # a step that ends on a located switch's near side may still see it crossed there (the
                     # dense output that located it and the step differ by rounding): the switch is at that end
                     on_switch = at_switch or (pending is not None and t_new == pending[0])
@@ -427,7 +439,6 @@ def integrate_variational(fun: Callable, jac: Callable | None, t_span: tuple[flo
                             pending, end, short = (t + near, t + far), t + near, True
                             h = end - t
                         continue
-                err = _error_norm(e5, e3, h, z, z_new, d, rtol, tols)
                 if err < 1.0:
                     break
                 finite = math.isfinite(err)

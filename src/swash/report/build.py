@@ -427,7 +427,7 @@ def cycle_section(inputs: Inputs) -> Section:
     return s
 
 
-STATUS_WORDS = {"stable": "STABLE", "unstable": "UNSTABLE", "not_found": "NO ORBIT FOUND",
+STATUS_WORDS = {"stable": "STABLE", "unstable": "UNSTABLE", "neutral": "NEUTRAL", "on_stop": "ON A STOP", "not_found": "NO ORBIT FOUND",
                 "no_equilibrium": "NO AVERAGED EQUILIBRIUM"}
 RIPPLE_KEYS = ("status", "found", "stable", "message", "omega", "crankcase", "period", "ripple", "theta_mean",
                "theta_min", "theta_max", "averaged_equilibrium", "averaging_error", "multipliers",
