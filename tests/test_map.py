@@ -351,7 +351,7 @@ def test_cli_writes_the_files_and_json(tmp_path):
     assert res.exit_code == 0, res.output
     (doc,) = json.loads(res.stdout)
     assert {"file", "name", "x", "y", "envelope", "grid", "folds", "cusps"} <= set(doc)
-    assert doc["x"] == {"param": "lambda", "lo": 0.5, "hi": 1.5}
+    assert doc["x"] == {"param": "lambda", "lo": 0.5, "hi": 1.5, "cut": None}
     assert doc["y"]["param"] == "omega" and doc["y"]["hi"] == pytest.approx(1500 * RPM)
     assert doc["envelope"]["theta_max"] == pytest.approx(math.radians(30))
     assert doc["grid"]["n"] == 30

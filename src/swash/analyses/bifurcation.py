@@ -53,6 +53,9 @@ class BifurcationDiagram:
     """Parameter values at which every θ is an equilibrium (f ≡ 0), drawn as one line."""
     unlocated: tuple[Unlocated, ...] = ()
     """Special points seen but not located (or missed by the continuation): each says why."""
+    range_cut: dict | None = None
+    """Where the range asked for left the physical domain (:func:`swash.model.domain.cut`): requested, reason."""
+    notes: tuple[str, ...] = ()
 
     def as_dict(self) -> dict:
         return self.source.as_dict() | {
@@ -68,6 +71,8 @@ class BifurcationDiagram:
             "degenerate": list(self.degenerate),
             "unlocated": [{"type": u.type, "param": u.param, "theta": u.theta, "reason": u.reason}
                           for u in self.unlocated],
+            "range_cut": self.range_cut,
+            "notes": list(self.notes),
         }
 
     def tables(self) -> dict[str, Table]:

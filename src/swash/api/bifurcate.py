@@ -15,7 +15,11 @@ from ..io.options import did_you_mean, nominal_value
 from ..io.spec import Spec
 from ..model import Design
 from ..model.parameters import PARAMETERS, SWEEPABLE, default_range
-from .inputs import design_of, in_domain, in_model, needs_crankcase, one_spec, operating_of, source_of, span, speed
+from .inputs import (
+    cut_note, design_of, in_design, in_domain, in_model, needs_crankcase, one_spec, operating_of, source_of, span,
+    speed,
+)
+from .notes import noted
 
 
 @one_spec
@@ -44,11 +48,14 @@ def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=N
     if name == "omega" and omega is not None:
         raise InputError("--omega is the fixed speed of a non-omega sweep; give the speed range with --range")
     if p_range is None:
-        p_range = _default_range(spec, d, name)
+        p_where, p_range = "the default range", _default_range(spec, d, name)
     p_range = in_domain(p_where, name, *p_range)
+    bounded = in_design(d, p_where, name, *p_range)
     needs_crankcase(d, "bifurcate", (name,))
     t_range = _window(d, t_where, t_range)
-    return replace(trace_equilibria(d, name, p_range, t_range, w), source=source_of(spec))
+    diagram = replace(trace_equilibria(d, name, (bounded.lo, bounded.hi), t_range, w), source=source_of(spec),
+                      range_cut=bounded.as_dict())
+    return noted(diagram, cut_note(p_where, name, bounded))
 
 
 def _default_range(spec, d: Design, name: str) -> tuple[float, float]:

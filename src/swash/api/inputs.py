@@ -127,6 +127,28 @@ def in_domain(option: str, name: str, lo: float, hi: float) -> tuple[float, floa
     return lo, hi
 
 
+def in_design(d, option: str, name: str, lo: float, hi: float, free: tuple[str, ...] = ()):
+    """The range of ``name`` cut to where the design with its other fields stays physical
+    (:func:`swash.model.domain.cut`: Ps < Pd, the bores on the pitch circle, l = λ r; a rule with a field
+    in ``free`` is judged per point instead); refused when nothing of it is."""
+    from ..model.domain import cut
+
+    try:
+        return cut(d, name, lo, hi, free)
+    except ValueError as exc:
+        raise InputError(f"{option}: {exc}") from None
+
+
+def cut_note(option: str, name: str, bounded) -> str | None:
+    """The note of a range that was cut to the physical domain (None when it was not)."""
+    if bounded.reason is None:
+        return None
+    p = PARAMETERS[name]
+    a, b = bounded.requested
+    return (f"{option}: the range of {name} was cut from {p.display(a)}..{p.display(b)} to "
+            f"{p.display(bounded.lo)}..{p.display(bounded.hi)}: {bounded.reason}")
+
+
 def speed(x, option: str) -> float | None:
     """A shaft speed in SI, checked against the registry: None, a number [rad/s], or a string with a unit."""
     w = value(x, option, "angular_speed")

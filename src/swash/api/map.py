@@ -15,7 +15,11 @@ from ..io.spec import Spec
 from ..model import Design
 from ..model.parameters import PARAMETERS
 from . import defaults
-from .inputs import design_of, envelope, given, in_domain, needs_crankcase, needs_spring, one_spec, source_of, speed
+from .inputs import (
+    cut_note, design_of, envelope, given, in_design, in_domain, needs_crankcase, needs_spring, one_spec, source_of,
+    speed,
+)
+from .notes import noted
 
 
 @one_spec
@@ -27,8 +31,10 @@ def stability_map(spec: Spec | Design, x, y, grid: int | None = None, fold_speed
     d = design_of(spec)
     xa = x if isinstance(x, Axis) else options.axis("--x", x)
     ya = y if isinstance(y, Axis) else options.axis("--y", y)
-    for a, option in ((xa, "--x"), (ya, "--y")):
+    cuts = {}
+    for a, option, other in ((xa, "--x", ya), (ya, "--y", xa)):
         in_domain(option, a.param, a.lo, a.hi)
+        cuts[option] = in_design(d, option, a.param, a.lo, a.hi, free=(other.param,))
         if a.param == "k" and not a.lo > 0.0:
             raise InputError(f"{option}: k must be > 0 (the envelope check needs a bias spring); got LO = {a.lo:g}")
         if not d.provides(PARAMETERS[a.param].needs):
@@ -52,4 +58,7 @@ def stability_map(spec: Spec | Design, x, y, grid: int | None = None, fold_speed
         w = env.omega_max if w is None else w
         if not w > 0.0:
             raise InputError(f"--fold-speed must be positive (there are no folds at rest); got {w:g}")
-    return replace(make_map(d, xa, ya, env, n=grid, omega=None if has_omega else w), source=source_of(spec))
+    xa, ya = (Axis(a.param, cuts[o].lo, cuts[o].hi) for a, o in ((xa, "--x"), (ya, "--y")))
+    result = replace(make_map(d, xa, ya, env, n=grid, omega=None if has_omega else w), source=source_of(spec),
+                     cuts=(cuts["--x"].as_dict(), cuts["--y"].as_dict()))
+    return noted(result, *(cut_note(o, a.param, cuts[o]) for a, o in ((xa, "--x"), (ya, "--y"))))

@@ -69,6 +69,8 @@ def show(diagram) -> None:
     show_table(table)
     stable = sum(int(b.stable.any()) for b in diagram.branches)
     say(f"{plural(len(diagram.branches), 'branch', 'branches')} ({stable} with stable parts)")
+    for text in diagram.notes:
+        note(f"{diagram.source.title}: {text}")
     for p in diagram.degenerate:
         note(f"at {diagram.param} = {display_value(diagram.param, p)} every θ is an equilibrium "
              "(the design has no spring and no moment there); drawn as one line")

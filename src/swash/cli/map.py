@@ -10,7 +10,8 @@ from rich.table import Table
 
 from ..api import defaults
 from .common import (
-    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, plural, present, save, show_table, targets,
+    JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, notes, plural, present, save, show_table,
+    targets,
 )
 
 NAME = "map"
@@ -51,6 +52,8 @@ def command(
     maps = [api.stability_map(spec, x, y, grid, fold_speed, omega, theta) for spec in loaded]
     save(files, maps, contents, not no_plot)
     present(files, maps, show, json_out, not no_plot)
+    if not json_out:
+        notes(maps)
     if not json_out and any(not m.folds.curves for m in maps):
         note("no fold curve crosses the window of some maps")
 

@@ -19,12 +19,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ...model import Design
 from ..envelope import Envelope
 from ..results import Source, Table
 from .dal_one import Curve, dal_one_curves
 from .folds import Cusp, FoldCurve, FoldSet, fold_curves
-from .grid import DEFAULT_GRID, MAX_GRID, Axis, VerdictGrid, design_at, verdict_grid
+from .grid import DEFAULT_GRID, MAX_GRID, NON_PHYSICAL, Axis, VerdictGrid, design_at, verdict_grid
 
 __all__ = [
     "DEFAULT_GRID", "MAX_GRID", "Axis", "Curve", "Cusp", "FoldCurve", "FoldSet", "StabilityMap", "VerdictGrid",
@@ -44,20 +46,26 @@ class StabilityMap:
     folds: FoldSet
     dal_one: tuple[Curve, ...]
     source: Source = field(default_factory=Source)
+    cuts: tuple[dict | None, dict | None] = (None, None)
+    """Where each axis asked for left the physical domain (requested, reason), None where it did not."""
+    notes: tuple[str, ...] = ()
 
     def as_dict(self) -> dict:
+        non_physical = float(np.mean(self.grid.reason == NON_PHYSICAL))
         return self.source.as_dict() | {
-            "x": self.x.as_dict(),
-            "y": self.y.as_dict(),
+            "x": self.x.as_dict() | {"cut": self.cuts[0]},
+            "y": self.y.as_dict() | {"cut": self.cuts[1]},
             "envelope": self.envelope.as_dict(),
             "omega": self.folds.omega,
-            "grid": {"n": len(self.grid.x), "passed_fraction": self.grid.passed_fraction},
+            "grid": {"n": len(self.grid.x), "passed_fraction": self.grid.passed_fraction,
+                     "non_physical_fraction": non_physical},
             "folds": [
                 {"curve": i, "x": c.x.tolist(), "y": c.y.tolist(), "theta": c.theta.tolist()}
                 for i, c in enumerate(self.folds.curves)
             ],
             "cusps": [{"type": c.type, "x": c.x, "y": c.y, "theta": c.theta} for c in self.folds.cusps],
             "dal_one": [{"x": c.x.tolist(), "y": c.y.tolist()} for c in self.dal_one],
+            "notes": list(self.notes),
         }
 
     def tables(self) -> dict[str, Table]:

@@ -8,12 +8,15 @@ import numpy as np
 
 from ...model import Coefficients, Design
 from ...model.coefficients import design_columns
+from ...model.domain import physical
 from ..check import check_arrays
 from ..envelope import Envelope
 
 DEFAULT_GRID = 200
 """Grid points per axis of the verdict grid."""
 MAX_GRID = 2000
+NON_PHYSICAL = "non_physical"
+"""The reason of a grid point whose fields together leave the physical domain."""
 
 
 @dataclass(frozen=True)
@@ -59,9 +62,7 @@ def verdict_grid(d: Design, x: Axis, y: Axis, env: Envelope, n: int = DEFAULT_GR
     reason = np.full((n, n), None, dtype=object)
     if "omega" not in (x.param, y.param):
         X, Y = np.meshgrid(xs, ys)
-        D = Coefficients.from_columns(**design_columns(d, {x.param: X.ravel(), y.param: Y.ravel()}))
-        res = check_arrays(D, env)
-        return VerdictGrid(xs, ys, res["passed"].reshape(n, n), res["reason"].reshape(n, n))
+        return VerdictGrid(xs, ys, *_checked(d, {x.param: X.ravel(), y.param: Y.ravel()}, env, (n, n)))
     other, other_vals, speeds = (y, ys, xs) if x.param == "omega" else (x, xs, ys)
     D = Coefficients.from_columns(**design_columns(d, {other.param: other_vals}))
     top = max(float(speeds[-1]), env.omega_min)
@@ -80,6 +81,20 @@ def verdict_grid(d: Design, x: Axis, y: Axis, env: Envelope, n: int = DEFAULT_GR
         ok, why = ok.T, why.T
     passed[:], reason[:] = ok, why
     return VerdictGrid(xs, ys, passed, reason)
+
+
+def _checked(d: Design, values: dict, env: Envelope, shape) -> tuple[np.ndarray, np.ndarray]:
+    """(passed, reason) of the designs with ``values``; a point outside the physical domain of the fields
+    together (:func:`swash.model.domain.physical`: Ps < Pd, the bores on the pitch circle) is non-physical."""
+    cols = design_columns(d, values)
+    ok = np.broadcast_to(physical(cols | {"n": d.n, "bore": d.bore}), np.shape(next(iter(values.values()))))
+    passed = np.zeros(ok.shape, dtype=bool)
+    reason = np.full(ok.shape, NON_PHYSICAL, dtype=object)
+    if ok.any():
+        inside = {k: (np.asarray(v)[ok] if np.ndim(v) else v) for k, v in cols.items()}
+        res = check_arrays(Coefficients.from_columns(**inside), env)
+        passed[ok], reason[ok] = res["passed"], res["reason"]
+    return passed.reshape(shape), reason.reshape(shape)
 
 
 def design_at(d: Design, x: str, xv: float, y: str, yv: float) -> tuple[Design, float | None]:

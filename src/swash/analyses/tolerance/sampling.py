@@ -10,7 +10,8 @@ import numpy as np
 from ...model import Coefficients, Design
 from ...model.coefficients import design_columns
 from ...model.dal import dal_of
-from ...model.parameters import PARAMETERS, VARIABLE, theta_limit
+from ...model.domain import physical as physical_fields
+from ...model.parameters import VARIABLE, theta_limit
 from ..check import REASONS as CHECK_REASONS
 from ..check import check_arrays
 from ..envelope import Envelope
@@ -86,19 +87,14 @@ def sample_columns(design: Design, variations: tuple[Variation, ...], u: dict[st
     return {name: np.broadcast_to(np.asarray(cols[name], dtype=float), (size,)) for name in cols}
 
 
-GAS_DOMAINS = ("suction", "discharge", "crankcase", "kappa", "clearance")
-
-
 def physical(cols: dict) -> np.ndarray:
     """True where a sample lies in every field's physical domain, has a spring (k > 0) and rests
-    inside the model's range (|θ̄ + M/k| below 180°, 89.9° with followers). With a gas cycle,
-    the discharge pressure stays above the suction pressure; its rest angle is the check's to find."""
-    ok = cols["k"] > 0.0
-    gas = "suction" in cols
-    for name in ("mG", "rho", "r", "l", "c", "k", "theta_bar", "mP", "moment") + (GAS_DOMAINS if gas else ()):
-        ok = ok & PARAMETERS[name].contains(cols[name])
-    if gas:
-        return ok & (cols["discharge"] > cols["suction"])
+    inside the model's range (|θ̄ + M/k| below 180°, 89.9° with followers), the fields together in the
+    domain of :func:`swash.model.domain.physical` (with a gas cycle Ps < Pd and the bores on the pitch
+    circle; its rest angle is then the check's to find)."""
+    ok = (cols["k"] > 0.0) & physical_fields(cols)  # with the rules between fields: Ps < Pd, the bores fit, l = λ r
+    if "suction" in cols:
+        return ok
     with np.errstate(divide="ignore", invalid="ignore"):
         rest = np.abs(cols["theta_bar"] + cols["moment"] / cols["k"])
     return ok & (rest < np.where(cols["n"] > 0, theta_limit(True), theta_limit(False)))
