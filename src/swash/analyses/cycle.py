@@ -193,9 +193,10 @@ def one_revolution(d: Design, theta: float, crankcase: float | None, omega: floa
         harmonics = tuple(Harmonic(int(k), 0.0, 0.0, 0.0, 0.0) for k in orders)
     else:
         ex = gr.extrema(theta, g, pc)
-        h = gr.harmonics(theta, g, pc, orders)
-        harmonics = tuple(Harmonic(int(k), _float(fa), _float(fp), _float(ta), _float(tp)) for k, fa, fp, ta, tp in zip(
-            h.orders, h.moment_amplitude, h.moment_phase, h.torque_amplitude, h.torque_phase))
+        h = gr.harmonics(theta, g, pc, orders[orders % n == 0])  # the others are exactly 0: Σ_i e^{−ikα_i} = 0
+        found = {int(k): Harmonic(int(k), _float(fa), _float(fp), _float(ta), _float(tp)) for k, fa, fp, ta, tp in zip(
+            h.orders, h.moment_amplitude, h.moment_phase, h.torque_amplitude, h.torque_phase)}
+        harmonics = tuple(found.get(int(k), Harmonic(int(k), 0.0, 0.0, 0.0, 0.0)) for k in orders)
     count = sample_count(n, samples)
     phi = np.linspace(0.0, 2.0 * math.pi, count + 1)
     load = gr.instantaneous(phi, theta, g, pc)

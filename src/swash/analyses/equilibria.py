@@ -4,6 +4,7 @@ quasi-static tracks along ω(t), settling times and the default length of a run.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -82,8 +83,17 @@ def rest_points(d: Design, omega: float, stop: tuple[float, float] | None, windo
 
 
 def nearest_stable(d: Design, omega: float, theta: float) -> float | None:
-    roots = stable_equilibria(d, omega, scan_window(d, (theta, theta)))
+    """The stable equilibrium at ω nearest θ (the roots found once per design, speed and window: a grid
+    of initial angles asks the same question many times)."""
+    roots = _stable_roots(d, float(omega), scan_window(d, (theta, theta)))
     return None if not len(roots) else float(roots[np.argmin(np.abs(roots - theta))])
+
+
+@functools.lru_cache(maxsize=256)
+def _stable_roots(d: Design, omega: float, window: tuple[float, float]) -> np.ndarray:
+    roots = stable_equilibria(d, omega, window)
+    roots.flags.writeable = False
+    return roots
 
 
 def track_equilibrium(d: Design, t: np.ndarray, omega: np.ndarray, theta0: float, start: float | None = None):

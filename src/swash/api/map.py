@@ -14,7 +14,7 @@ from ..io import options
 from ..io.spec import Spec
 from ..model import Design
 from ..model.parameters import PARAMETERS
-from . import defaults
+from . import budget, defaults
 from .inputs import (
     cut_note, design_of, envelope, given, in_design, in_domain, needs_crankcase, needs_spring, one_spec, source_of,
     speed,
@@ -49,6 +49,7 @@ def stability_map(spec: Spec | Design, x, y, grid: int | None = None, fold_speed
     grid = given(grid, defaults.MAP_GRID)
     if isinstance(grid, bool) or not isinstance(grid, int) or not 2 <= grid <= MAX_GRID:
         raise InputError(f"--grid must be an integer from 2 to {MAX_GRID}; got {grid}")
+    budget.checks(grid * grid, d.has_gas, "--grid", f"a {grid} × {grid} grid of verdicts")
     env = envelope(spec, omega, theta)
     has_omega = "omega" in (xa.param, ya.param)
     w = speed(fold_speed, "--fold-speed")

@@ -39,7 +39,7 @@ from ..io import options
 from ..io.spec import Spec
 from ..io.writers import text_writer, write_outputs
 from ..model.parameters import RPM
-from . import defaults
+from . import budget, defaults
 from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
 from .report_sections import Sections
 
@@ -98,6 +98,7 @@ def report(specs, omega=None, theta=None, vary=None, samples: int | None = None,
             needs_spring(d, "report")
             if texts:
                 options.variations(texts, d, distribution)
+                budget.checks(samples, d.has_gas, "--samples", f"the tolerance study of {samples:,} samples")
         jobs.append((spec, source, d, env))
     date = _date()
     tell = progress or (lambda text: None)

@@ -14,11 +14,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
 from ..model.parameters import PARAMETERS, theta_limit
-from . import defaults
+from . import budget, defaults
 from . import inputs
 from .inputs import design_of, given, listed, source_of
 
@@ -61,11 +63,15 @@ def _tolerances(rtol, atol) -> None:
             raise InputError(f"{option} must be from {lo:g} to {hi:g}; got {value!r}")
 
 
-def _check_length(designs, speeds, starts, t_end: float) -> None:
-    """Refuse a run whose fastest small oscillation would take more steps than can finish."""
+def _check_length(designs, speeds, starts, t_end: float, forcing: str | None) -> None:
+    """Refuse a run whose fastest small oscillation would take more steps than can finish, or, under the
+    cylinders' forcing, whose pulses would (:func:`swash.api.budget.pulses`)."""
     from ..analyses.equilibria import nearest_stable, oscillation_frequency
 
     fastest = max(float(speeds.omega.max()), speeds.final)
+    if forcing == "cycle":
+        turns = t_end * float(np.max(np.abs(speeds.omega))) / (2 * math.pi)  # at most: ω held at its largest
+        budget.pulses(max(d.n for d in designs) * turns, "--t-end", f"the run of {t_end:g} s")
     for d, angles in zip(designs, starts):
         for a in angles:
             eq = nearest_stable(d, speeds.final, a)
@@ -243,7 +249,7 @@ def run_simulation(items, designs, sources, *, omega, profile, ramp_time, t_end,
         note = _undamped_note(designs, note)
     if not t_end <= MAX_TIME:
         raise InputError(f"the run would last {t_end:.3g} s, more than the {MAX_TIME:g} s allowed: give --t-end")
-    _check_length(designs, speeds, starts, t_end)
+    _check_length(designs, speeds, starts, t_end, forcing)
     count = sum(len(a) for a in starts)
     if count * samples > MAX_STORED_SAMPLES:
         raise InputError(f"{count} runs of {samples} samples are more than the {MAX_STORED_SAMPLES:.0e} samples a batch "

@@ -10,7 +10,7 @@ from dataclasses import replace
 
 from ..errors import InputError
 from ..io import options
-from . import defaults
+from . import budget, defaults
 from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
 
 
@@ -43,6 +43,8 @@ def tolerance(specs, vary, samples: int | None = None, seed: int | None = None, 
             else:
                 found = options.variations([str(v) for v in texts], d, distribution)
             needs_spring(d, "tolerance")
+            if scheduler is None:  # a cluster's size is its own
+                budget.checks(samples, d.has_gas, "--samples", f"{samples:,} samples", workers)
         jobs.append((spec, d, found, env))
     results = []
     for i, (spec, d, found, env) in enumerate(jobs):
