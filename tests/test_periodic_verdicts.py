@@ -122,3 +122,9 @@ def test_a_period_too_long_to_shoot_is_refused_with_the_speed_that_would_do():
     assert stiff.status == "not_found" and "fast decay" in stiff.message
     (swept,) = api.periodic(variant(c=1.2e4), sweep="omega")
     assert swept.status == "not_found" and "start of --sweep" in swept.message
+
+
+def test_a_monodromy_that_underflows_is_stable_not_a_crash():
+    """At 1 rpm a period (8.6 s) damps the plate by exp(−c T/(2 M2)) ≈ exp(−860): M underflows to 0."""
+    (orbit,) = api.periodic(COMPRESSOR, omega="1rpm")
+    assert orbit.status == "stable" and orbit.orbit.max_abs_multiplier < 1e-300

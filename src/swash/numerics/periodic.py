@@ -130,7 +130,10 @@ def multiplier_accuracy(M: np.ndarray, trace_integral: float, rtol: float) -> fl
         return math.nan
     B = _balanced(M)
     size = float(np.linalg.norm(B, 2))
-    witness = abs(float(np.linalg.det(M)) - math.exp(trace_integral)) / size**len(M) if size > 0.0 else 0.0
+    if size == 0.0:
+        return 0.0
+    with np.errstate(over="ignore", under="ignore"):  # in units of ‖M‖, so that det underflows with nothing
+        witness = abs(float(np.linalg.det(B / size)) - math.exp(min(trace_integral - len(M) * math.log(size), 700.0)))
     eps = max(float(rtol), witness if math.isfinite(witness) else 1.0)
     _, V = np.linalg.eig(B)
     cond = float(np.linalg.cond(V))
