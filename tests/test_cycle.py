@@ -168,14 +168,14 @@ def test_harmonics_against_an_fft_of_the_sampled_signals(design, theta_deg, pc_b
     theta = math.radians(theta_deg)
     (r,) = cycle(design, theta, crankcase=pc_bar * BAR)
     n = design.n
-    orders = [h.order for h in r.harmonics]
-    assert orders == list(range(1, HARMONIC_MULTIPLES * n + 1))
+    for harmonics in (r.moment_harmonics, r.torque_harmonics):
+        assert [h.order for h in harmonics] == list(range(1, HARMONIC_MULTIPLES * n + 1))
     phi = periodic_grid(n, 2**12)
     F, T = reference_load(phi, theta, design, pc_bar * BAR)
     for which, signal, p2p in (("moment", F, r.moment_peak_to_peak), ("torque", T, r.torque_peak_to_peak)):
         c = np.fft.rfft(signal) / signal.size  # f = c0 + Σ 2|c_k| cos(kφ + arg c_k)
-        for h in r.harmonics:
-            amplitude, phase = getattr(h, which), getattr(h, f"{which}_phase")
+        for h in getattr(r, f"{which}_harmonics"):
+            amplitude, phase = h.amplitude, h.phase
             fft_amplitude = 2.0 * abs(c[h.order])
             if h.order % n:
                 assert amplitude <= 1e-9 * p2p and fft_amplitude <= 1e-9 * p2p
@@ -190,10 +190,10 @@ def test_harmonics_against_an_fft_of_the_sampled_signals(design, theta_deg, pc_b
 def test_the_first_harmonic_dominates_and_rebuilds_the_signal(design):
     (r,) = cycle(design, "20deg")
     phi = r.phi
-    rebuilt = r.mean_torque + sum(h.torque * np.cos(h.order * phi + h.torque_phase) for h in r.harmonics)
+    rebuilt = r.mean_torque + sum(h.amplitude * np.cos(h.order * phi + h.phase) for h in r.torque_harmonics)
     # orders up to 4n of a kinked wave (amplitudes fall like k^-1.5 here): a few % of the ripple left
     assert np.max(np.abs(rebuilt - r.torque)) < 0.1 * r.torque_peak_to_peak
-    assert r.harmonic(design.n).torque > r.harmonic(2 * design.n).torque > r.harmonic(3 * design.n).torque
+    assert r.harmonic(design.n)[1].amplitude > r.harmonic(2 * design.n)[1].amplitude > r.harmonic(3 * design.n)[1].amplitude
 
 
 def test_no_load_when_crankcase_suction_and_discharge_are_equal(design):
@@ -202,7 +202,7 @@ def test_no_load_when_crankcase_suction_and_discharge_are_equal(design):
     assert r.mean_moment == 0.0 and r.mean_torque == 0.0 and r.indicated_power == 0.0
     assert r.moment_peak_to_peak == 0.0 and r.torque_peak_to_peak == 0.0
     assert np.all(r.moment == 0.0) and np.all(r.torque == 0.0)
-    assert all(h.moment == 0.0 and h.torque == 0.0 for h in r.harmonics)
+    assert all(h.amplitude == 0.0 for h in r.moment_harmonics + r.torque_harmonics)
     assert r.balance_pressure == pytest.approx(design.suction, rel=1e-14)
     assert np.all(r.pressure == design.suction)
 
@@ -214,7 +214,7 @@ def test_zero_stroke_is_defined(design):
     assert r.moment_peak_to_peak == 0.0 and r.torque_peak_to_peak == 0.0
     assert r.mean_torque == 0.0 and r.indicated_power == 0.0 and r.displacement == 0.0
     assert r.volumetric_efficiency == 0.0 and not r.flows and r.suction_opens is None
-    assert all(h.moment == 0.0 and h.torque == 0.0 for h in r.harmonics)
+    assert all(h.amplitude == 0.0 for h in r.moment_harmonics + r.torque_harmonics)
     assert r.balance_pressure == pytest.approx(design.discharge, rel=1e-14) and np.all(r.pressure == design.discharge)
     json.dumps(r.as_dict(), allow_nan=False)
 

@@ -30,7 +30,9 @@ from swash.model.gas import (
     valve_events,
     volumetric_efficiency,
 )
-from swash.model.gas_ripple import extrema, harmonics, instantaneous, kink_angles
+from swash.analyses.cycle import extrema
+from swash.model.gas_cycle import constants, polytrope, pressure, pressure_slope, scalar_constants, stroke
+from swash.model.gas_ripple import ScalarLoad, _scalar_sums, harmonics, instantaneous, kink_angles
 
 SANITY = "the model notes, gas section, sanity figures"
 BASE = {"n": 7, "bore": 0.028, "r": 0.035, "clearance": 0.5e-6, "kappa": 1.13, "suction": 3e5, "discharge": 15e5}
@@ -348,6 +350,40 @@ def test_scalar_call_equals_vectorised_call():
             b = instantaneous(np.array([phi]), theta, gas, 4e5)
             for x, y in zip(a, b):
                 assert x == pytest.approx(float(y[0]), rel=1e-13, abs=1e-12)
+
+
+def test_the_plain_float_cycle_is_the_vector_kernel_to_rounding():
+    """The plain-float forms of the ODE path (ScalarLoad: the pressure with the valve events as
+    volumes, its θ-slope, the valve angles, the constants) against the vector kernel of gas_cycle at
+    the same inputs: one cylinder (α = 0), Pc = 0, every phase of the cycle, with and without flow."""
+    rng = np.random.default_rng(5)
+    for kappa, ratio in ((1.0, 5.0), (1.13, 5.0), (1.67, 20.0), (1.3, 1.0)):
+        gas = cycle(kappa=kappa, discharge=ratio * BASE["suction"])
+        vector, plain = constants(gas), scalar_constants(gas)
+        assert all(float(v) == pytest.approx(f, rel=1e-15, abs=0.0) for v, f in zip(vector, plain))
+        nf = float(no_flow_angle(gas))
+        for theta in (0.0, 0.5 * nf, 1.5 * nf + 1e-3, 0.3, 1.2):
+            st = stroke(theta, vector)
+            opening = ScalarLoad(gas, 0.0).valve_angles(theta)
+            if bool(st.flows) and theta > 0.0:
+                assert opening == pytest.approx((float(st.x_s), float(st.x_d)), rel=1e-15, abs=0.0)
+            else:
+                assert opening is None
+            ar, tan, sec2 = float(vector.ar), float(st.tan), float(st.sec2)
+            for phi in rng.uniform(0.0, 2 * math.pi, 300):
+                u, cos_psi = 1.0 + math.sin(phi), math.cos(phi)  # as the plain-float path forms them
+                V, p_poly, rate = polytrope(np.array(u), np.array(cos_psi >= 0.0), vector, st)
+                p = float(pressure(p_poly, vector))
+                inside = vector.Ps < p_poly < vector.Pd
+                p_theta = float(pressure_slope(np.array([p_poly]), np.array([u]), np.array([V]), rate, vector.kappa,
+                                               st.ddelta)[0]) if inside else 0.0
+                got = _scalar_sums(phi, theta, plain, 0.0, ((1.0, 0.0),))
+                assert got.moment == pytest.approx(ar * sec2 * p * u, rel=1e-15, abs=0.0)
+                assert got.torque == pytest.approx(-ar * tan * p * cos_psi, rel=1e-15, abs=0.0)
+                scale = 1e-15 * ar * (sec2 * (2 * tan * abs(p * u) + abs(p_theta * u)) + tan * abs(p_theta * cos_psi)
+                                      + sec2 * abs(p * cos_psi))
+                assert got.moment_theta == pytest.approx(ar * sec2 * (2 * tan * p * u + p_theta * u), abs=scale)
+                assert got.torque_theta == pytest.approx(-ar * (sec2 * p * cos_psi + tan * p_theta * cos_psi), abs=scale)
 
 
 def test_kink_angles_and_their_period():

@@ -14,25 +14,7 @@ import numpy as np
 
 from ..model import Design, EquilibriumProblem
 from ..numerics.continuation import Window, trace_all
-from .results import Source, Table
-
-
-@dataclass(frozen=True)
-class Branch:
-    """One equilibrium curve: parameter values, angles (rad) and stability, in order."""
-
-    param: np.ndarray
-    theta: np.ndarray
-    stable: np.ndarray
-
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """A fold (saddle-node) or branch point (pitchfork) located on the diagram."""
-
-    type: str
-    param: float
-    theta: float
+from .results import Branch, SpecialPoint, Source, Table
 
 
 @dataclass(frozen=True)
@@ -60,7 +42,7 @@ class BifurcationDiagram:
                 {"param": b.param.tolist(), "theta": b.theta.tolist(), "stable": b.stable.tolist()}
                 for b in self.branches
             ],
-            "special_points": [{"type": s.type, "param": s.param, "theta": s.theta} for s in self.special_points],
+            "special_points": [s.as_dict() for s in self.special_points],
             "degenerate": list(self.degenerate),
         }
 

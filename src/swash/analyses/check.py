@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import Coefficients, Design
-from ..model.parameters import RPM
+from ..model.units import RPM
 from .envelope import Envelope
 from .operating_branch import OperatingBranch, return_speeds
 from .results import Source

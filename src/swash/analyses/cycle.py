@@ -3,8 +3,8 @@
 At swash angle θ and crankcase pressure Pc: the pressure and volume of cylinder 1 over a
 revolution, the total gas moment on the plate Fθ(φ) and the shaft torque T(φ), their means
 (closed form: M_gas = n a r sec²θ (P* − Pc), ⟨T⟩ = n W / 2π), their exact extremes over the
-revolution (``gas_ripple.extrema``: the valve-event kinks are candidates, where the
-extremes often sit, and so are the stationary points between them) and their harmonics
+revolution (:func:`extrema`: the valve-event kinks are candidates, where the extremes often
+sit, and so are the stationary points between them) and their harmonics
 (``gas_ripple.harmonics``: the Fourier coefficients by Gauss quadrature on the smooth
 pieces of one cylinder's cycle, times Σ_i e^{−ikα_i}, which is n for the orders k that are
 multiples of n and exactly 0 for the others). The sampled curves are for the CSV and the
@@ -27,7 +27,8 @@ from ..model import Design
 from ..model import gas as gm
 from ..model import gas_ripple as gr
 from ..model.gas_load import cycle_of
-from .results import Source, Table
+from ..numerics.roots import bracketed_roots
+from .results import Harmonic, Source, Table
 
 SAMPLES = 3600
 """Points per revolution of the CSV and the figure, rounded up to a multiple of n (so that an
@@ -38,20 +39,8 @@ CRANKCASE_SOURCES = ("option", "spec", "balance")
 """Where Pc came from: --crankcase, the spec's [gas] crankcase, or the balance pressure P*(θ)."""
 OMEGA_SOURCES = ("option", "spec", "default")
 """Where ω came from: --omega, the spec's [operating] omega_max, or the 1,500 rpm default."""
-
-
-@dataclass(frozen=True)
-class Harmonic:
-    """A_k cos(kφ + φ_k) in Fθ and in T: amplitudes [N·m] ≥ 0 and phases [rad]."""
-
-    order: int
-    moment: float
-    moment_phase: float
-    torque: float
-    torque_phase: float
-
-    def as_dict(self) -> dict:
-        return dict(self.__dict__)
+EXTREMA_SAMPLES = 16
+"""Extrema: sign changes of dF/dφ are bracketed on this many cells per smooth interval."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +79,10 @@ class CycleResult:
     torque_max: float
     torque_min_phi: float
     torque_max_phi: float
-    harmonics: tuple[Harmonic, ...]
+    moment_harmonics: tuple[Harmonic, ...]
+    """A_k cos(kφ + φ_k) in Fθ [N·m], orders 1 … HARMONIC_MULTIPLES n."""
+    torque_harmonics: tuple[Harmonic, ...]
+    """The same in T."""
     phi: np.ndarray
     pressure: np.ndarray
     volume: np.ndarray
@@ -110,8 +102,9 @@ class CycleResult:
     def n(self) -> int:
         return int(self.design.n)
 
-    def harmonic(self, order: int) -> Harmonic:
-        return self.harmonics[order - 1]
+    def harmonic(self, order: int) -> tuple[Harmonic, Harmonic]:
+        """The harmonics of one order in Fθ and in T."""
+        return self.moment_harmonics[order - 1], self.torque_harmonics[order - 1]
 
     def as_dict(self) -> dict:
         d = self.design
@@ -152,7 +145,8 @@ class CycleResult:
             "torque_peak_to_peak": self.torque_peak_to_peak,
             "torque_min_phi": self.torque_min_phi,
             "torque_max_phi": self.torque_max_phi,
-            "harmonics": [h.as_dict() for h in self.harmonics],
+            "harmonics": [{"order": m.order, "moment": m.amplitude, "moment_phase": m.phase, "torque": t.amplitude,
+                           "torque_phase": t.phase} for m, t in zip(self.moment_harmonics, self.torque_harmonics)],
         }
 
     def tables(self) -> dict[str, Table]:
@@ -160,6 +154,47 @@ class CycleResult:
         columns = (self.phi, self.pressure, self.volume, self.moment, self.torque)
         rows = zip(*(c.tolist() for c in columns))
         return {"cycle.csv": Table(["phi", "pressure", "volume", "moment", "torque"], rows)}
+
+
+@dataclass(frozen=True)
+class GasExtrema:
+    """Minimum and maximum over a revolution of Fθ(φ) and T(φ) [N·m], with a φ in
+    [0, 2π/n) where each occurs (it recurs every 2π/n)."""
+
+    moment_min: np.ndarray
+    moment_min_phi: np.ndarray
+    moment_max: np.ndarray
+    moment_max_phi: np.ndarray
+    torque_min: np.ndarray
+    torque_min_phi: np.ndarray
+    torque_max: np.ndarray
+    torque_max_phi: np.ndarray
+
+
+def extrema(theta, gas: gm.GasCycle, crankcase) -> GasExtrema:
+    """Exact extremes of Fθ(φ) and T(φ) over a revolution (designs broadcast): the kinks are
+    candidates, and so are the stationary points, the roots of the analytic dφ-slope
+    (``gas_ripple.phi_slopes``) bracketed on EXTREMA_SAMPLES cells of every smooth interval."""
+    kinks, _, period = gr.period_kinks(theta, gas)
+    shape = np.broadcast_shapes(kinks.shape[1:], np.shape(crankcase), *(np.shape(v) for v in gas.values()))
+    lead = (1,) * (len(shape) - kinks.ndim + 1)
+    kinks = np.broadcast_to(kinks.reshape((4,) + lead + kinks.shape[1:]), (4,) + shape)
+    period = np.broadcast_to(period, shape)
+    ends = np.concatenate([kinks[1:], kinks[:1] + period[None]])
+    s = np.arange(EXTREMA_SAMPLES + 1).reshape((-1,) + (1,) * (len(shape) + 1)) / EXTREMA_SAMPLES
+    grid = kinks[None] + (ends - kinks)[None] * s  # (cells + 1, 4 intervals, ...)
+    ref = np.broadcast_to(0.5 * (kinks + ends), grid[:-1].shape)
+    out = {}
+    for name, which in (("moment", 0), ("torque", 1)):
+        roots = bracketed_roots(lambda phi, which=which: gr.phi_slopes(phi, ref, theta, gas, crankcase)[which],
+                                grid[:-1], grid[1:])
+        candidates = np.concatenate([kinks, roots.reshape((-1,) + roots.shape[2:])])
+        values = getattr(gr.instantaneous(candidates, theta, gas, crankcase), name)
+        for label, pick in (("min", np.argmin), ("max", np.argmax)):
+            at = pick(values, axis=0)[None]
+            out[f"{name}_{label}"] = np.take_along_axis(values, at, axis=0)[0]
+            out[f"{name}_{label}_phi"] = np.mod(np.take_along_axis(candidates, at, axis=0)[0], period)
+    return GasExtrema(**out)
 
 
 def _float(x) -> float:
@@ -186,13 +221,15 @@ def one_revolution(d: Design, theta: float, crankcase: float | None, omega: floa
     orders = np.arange(1, HARMONIC_MULTIPLES * n + 1)
     zero_stroke = theta == 0.0
     if zero_stroke:  # constant signals: no ripple, no harmonic (module notes)
-        ex = gr.GasExtrema(mean_moment, 0.0, mean_moment, 0.0, 0.0, 0.0, 0.0, 0.0)
-        harmonics = tuple(Harmonic(int(k), 0.0, 0.0, 0.0, 0.0) for k in orders)
+        ex = GasExtrema(mean_moment, 0.0, mean_moment, 0.0, 0.0, 0.0, 0.0, 0.0)
+        moment_harmonics = torque_harmonics = tuple(Harmonic(int(k), 0.0, 0.0) for k in orders)
     else:
-        ex = gr.extrema(theta, g, pc)
+        ex = extrema(theta, g, pc)
         h = gr.harmonics(theta, g, pc, orders)
-        harmonics = tuple(Harmonic(int(k), _float(fa), _float(fp), _float(ta), _float(tp)) for k, fa, fp, ta, tp in zip(
-            h.orders, h.moment_amplitude, h.moment_phase, h.torque_amplitude, h.torque_phase))
+        moment_harmonics = tuple(Harmonic(int(k), _float(a), _float(p))
+                                 for k, a, p in zip(h.orders, h.moment_amplitude, h.moment_phase))
+        torque_harmonics = tuple(Harmonic(int(k), _float(a), _float(p))
+                                 for k, a, p in zip(h.orders, h.torque_amplitude, h.torque_phase))
     count = sample_count(n, samples)
     phi = np.linspace(0.0, 2.0 * math.pi, count + 1)
     load = gr.instantaneous(phi, theta, g, pc)
@@ -227,7 +264,8 @@ def one_revolution(d: Design, theta: float, crankcase: float | None, omega: floa
         torque_max=_float(ex.torque_max),
         torque_min_phi=_float(ex.torque_min_phi),
         torque_max_phi=_float(ex.torque_max_phi),
-        harmonics=harmonics,
+        moment_harmonics=moment_harmonics,
+        torque_harmonics=torque_harmonics,
         phi=phi,
         pressure=gm.cylinder_pressure(phi, theta, g),
         volume=gm.cylinder_volume(phi, theta, g),

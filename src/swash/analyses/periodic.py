@@ -42,8 +42,9 @@ from ..model import gas_ripple as gr
 from ..model.coefficients import inertia_terms
 from ..model.gas_load import cycle_of
 from ..model.parameters import FOLLOWER_THETA_LIMIT
+from ..model.units import BAR, RPM
 from ..numerics.periodic import OrbitBranch, PeriodicOrbit, PeriodicProblem, periodic_orbit, trace_orbits
-from .results import Source, Table
+from .results import Harmonic, Source, Table
 
 PARAMS = ("omega", "crankcase")
 """What --sweep may follow."""
@@ -170,18 +171,6 @@ def natural_frequency(d: Design, omega: float, theta: float) -> float:
 
 
 # -- the orbit's figures ---------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Harmonic:
-    """A cos(kφ + phase) of shaft order k, with φ = ω t (amplitude ≥ 0 in the quantity's unit)."""
-
-    order: int
-    amplitude: float
-    phase: float
-
-    def as_dict(self) -> dict:
-        return {"order": self.order, "amplitude": self.amplitude, "phase": self.phase}
-
 
 @dataclass(frozen=True)
 class OrbitPoint:
@@ -504,7 +493,7 @@ def _start(d: Design, omega: float, near: float | None) -> tuple[float | None, l
 
 
 def _no_equilibrium(d: Design, omega: float, crankcase: float) -> str:
-    return (f"no stable averaged equilibrium at {omega * 30 / math.pi:.6g} rpm and Pc = {crankcase / 1e5:.6g} bar: "
+    return (f"no stable averaged equilibrium at {omega / RPM:.6g} rpm and Pc = {crankcase / BAR:.6g} bar: "
             "the plate holds no stroke there (it runs onto a stroke limit), so there is no ripple about one")
 
 
@@ -604,7 +593,7 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
 
 def _sweep_message(branch: OrbitBranch, param: str) -> str:
     def shown(p):
-        return f"{p * 30 / math.pi:.6g} rpm" if param == "omega" else f"{p / 1e5:.6g} bar"
+        return f"{p / RPM:.6g} rpm" if param == "omega" else f"{p / BAR:.6g} bar"
 
     if branch.status == 0:
         return f"reached {shown(float(branch.param[-1]))}"

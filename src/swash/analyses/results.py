@@ -1,14 +1,20 @@
-"""What every analysis result shares: where its design came from, and its CSV tables.
+"""What analysis results share: where the design came from, the CSV tables, and the types of
+the things several analyses report (a branch of equilibria, a special point, a harmonic).
 
 An analysis result's ``as_dict()`` is exactly its `--json` document; ``tables()`` gives the
 contents of its CSV files. Both are plain data: the writers of :mod:`swash.io.writers`
-turn them into files.
+turn them into files. The continuation of :mod:`swash.numerics` traces curves f(x, p) = 0 in
+its own neutral (x, p) objects; the analyses turn them into these, with θ for x.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 @dataclass(frozen=True)
@@ -34,6 +40,41 @@ class Table:
 
     columns: list[str]
     rows: Iterable[Sequence]
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One curve of equilibria: parameter values, angles (rad) and stability, in order."""
+
+    param: np.ndarray
+    theta: np.ndarray
+    stable: np.ndarray
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """Where the equilibria change along a parameter: a fold (saddle-node) or a branch point
+    (pitchfork), at parameter ``param`` (SI) and angle ``theta`` (rad)."""
+
+    type: str
+    param: float
+    theta: float
+
+    def as_dict(self) -> dict:
+        return {"type": self.type, "param": self.param, "theta": self.theta}
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """A cos(kφ + phase) of shaft order k, with φ = ω t (amplitude ≥ 0 in the quantity's unit, phase
+    in rad; order 0 holds the signed mean, phase 0)."""
+
+    order: int
+    amplitude: float
+    phase: float
+
+    def as_dict(self) -> dict:
+        return {"order": self.order, "amplitude": self.amplitude, "phase": self.phase}
 
 
 def blank(value):

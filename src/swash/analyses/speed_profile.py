@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.parameters import RPM
+from ..model.units import RPM
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 from ..errors import InputError
 from ..io.spec import Spec
 from ..model import Design
+from ..model.units import BAR, RPM
 
 if TYPE_CHECKING:
     from ..analyses.periodic import PeriodicResult
@@ -37,7 +38,7 @@ def _positive_speed(w: float, where: str) -> float:
 
     if not w > 0.0:
         raise InputError(f"{where} must be positive for a periodic orbit (its period is 2π/(n ω)); "
-                         f"got {w * 30.0 / math.pi:.6g} rpm")
+                         f"got {w / RPM:.6g} rpm")
     return _speed(w, where)
 
 
@@ -62,7 +63,7 @@ def _sweep_option(text) -> tuple[str, tuple[float, float] | None] | None:
 
 def _checked(name: str, span: tuple[float, float], where: str) -> tuple[float, float]:
     lo, hi = span
-    shown = (lambda v: f"{v * 30.0 / math.pi:.6g} rpm") if name == "omega" else (lambda v: f"{v / 1e5:.6g} bar")
+    shown = (lambda v: f"{v / RPM:.6g} rpm") if name == "omega" else (lambda v: f"{v / BAR:.6g} bar")
     if not (math.isfinite(lo) and math.isfinite(hi) and lo != hi):
         raise InputError(f"{where}: the sweep of {name} needs two different ends; got {shown(lo)} and {shown(hi)}")
     from . import _pressure
@@ -90,7 +91,7 @@ def _sweep_range(name: str, spec, d: Design, omega: float) -> tuple[tuple[float,
 
     env = envelope(spec)
     span = control_curve(d, env, [omega]).spans[0]
-    where = (f"the control curve at {omega * 30.0 / math.pi:.6g} rpm, θ {math.degrees(env.theta_min):.4g}°-"
+    where = (f"the control curve at {omega / RPM:.6g} rpm, θ {math.degrees(env.theta_min):.4g}°-"
              f"{math.degrees(env.theta_max):.4g}°")
     lo, hi = span.at_theta_min, span.at_theta_max
     if not (math.isfinite(lo) and math.isfinite(hi)):

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 
 if TYPE_CHECKING:
     from ..report import Report
@@ -234,7 +234,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
             "The p–V loop of one cylinder with the valve events; the gas moment on the plate and the shaft torque "
             "over one revolution with their means and peak-to-peak bands.", "cycle")
         choices.append(("operating point", f"θ = {theta_op.removesuffix('deg')}°, ω = {omega_op.removesuffix('rpm')} "
-                                           f"rpm, Pc = {cycle_result.crankcase / 1e5:.6g} bar: {why}, at the spec's "
+                                           f"rpm, Pc = {cycle_result.crankcase / BAR:.6g} bar: {why}, at the spec's "
                                            "crankcase pressure (the top speed: the highest power, and where the check's "
                                            "verdict is read)"))
 

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import RPM
 from .common import DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, print_json, say
 
 NAME = "check"

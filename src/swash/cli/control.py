@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
     warn,
@@ -17,7 +17,6 @@ from .common import (
 
 NAME = "control"
 FILES = ["control.csv", "control.png"]
-BAR = 1e5
 
 
 @guarded(NAME)

@@ -10,6 +10,7 @@ import typer
 from rich.table import Table
 
 from ..errors import InputError
+from ..model.units import MM
 from .common import EXIT_FAIL, JsonOpt, err, guarded, load_specs, out, warn
 
 NAME = "convert"
@@ -42,7 +43,7 @@ def command(
         if json_out:
             print(to_json(report.as_dict()))
         rng = report.conversion.attainable
-        where = f" at l = {rng.l_at_minimum * 1e3:.5g} mm" if rng.l_at_minimum is not None else " (not attained)"
+        where = f" at l = {rng.l_at_minimum / MM:.5g} mm" if rng.l_at_minimum is not None else " (not attained)"
         bound = ">=" if rng.l_at_minimum is not None else ">"
         warn(f"no physical arm length gives Λ{to_delta} = {report.conversion.target_dal:.6g} under δ = {to_delta}: "
              f"the attainable range is Λ{to_delta} {bound} {rng.minimum:.6g}{where}")
@@ -77,7 +78,7 @@ def show(report, console) -> None:
         table.add_column(heading, justify="right")
     src, src_form = result.source, dimensionless_form(result.source)
     rows = [
-        ("l \\[mm]", lambda d, f: fmt(d.l * 1e3, 6)),
+        ("l \\[mm]", lambda d, f: fmt(d.l / MM, 6)),
         ("λ", lambda d, f: fmt(d.lam, 6)),
         ("δ", lambda d, f: str(d.delta)),
         ("Λδ", lambda d, f: fmt(f.dal, 8)),

@@ -8,14 +8,13 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
+from ..model.units import BAR, CM3, KW, PERCENT, RPM
 from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, targets, warn
 
 NAME = "cycle"
 FILES = ["cycle.csv", "cycle.png"]
 SHOWN_MULTIPLES = 3
 """The table shows the harmonics n, 2n, 3n (--json lists every order up to 4n)."""
-BAR = 1e5
-RPM = math.pi / 30.0
 CRANKCASE_WORDS = {"option": "--crankcase", "spec": "the spec's [gas] crankcase",
                    "balance": "balance pressure P*: the gas alone holds θ"}
 OMEGA_WORDS = {"option": "--omega", "spec": "the spec's [operating] omega_max", "default": "default"}
@@ -87,19 +86,19 @@ def show(r) -> None:
     row("moment peak-to-peak", f"{r.moment_peak_to_peak:.6g}", "N·m", f"{r.moment_min:.6g} to {r.moment_max:.6g}")
     row("mean shaft torque", f"{r.mean_torque:.6g}", "N·m", "n W / 2π")
     row("torque peak-to-peak", f"{r.torque_peak_to_peak:.6g}", "N·m", f"{r.torque_min:.6g} to {r.torque_max:.6g}")
-    row("indicated power", f"{r.indicated_power / 1e3:.6g}", "kW",
+    row("indicated power", f"{r.indicated_power / KW:.6g}", "kW",
         f"at {r.omega / RPM:.6g} rpm ({OMEGA_WORDS[r.omega_source]})")
-    row("volumetric efficiency", f"{100.0 * r.volumetric_efficiency:.5g}", "%", "ideal, (V1 − V4)/(V1 − V0)")
+    row("volumetric efficiency", f"{r.volumetric_efficiency / PERCENT:.5g}", "%", "ideal, (V1 − V4)/(V1 − V0)")
     if r.flows:
         row("valve events, cylinder 1", f"{math.degrees(r.suction_opens):.4g} / {math.degrees(r.discharge_opens):.4g}",
             "deg", "φ where suction / discharge opens (TDC at 270°, BDC at 90°)")
     else:
         row("valve events, cylinder 1", "-", "deg",
             f"no valve opens below the no-flow angle {math.degrees(r.no_flow_angle):.4g}°")
-    row("displacement", f"{r.displacement / 1e-6:.6g}", "cm³/rev", "n a 2 r tanθ")
+    row("displacement", f"{r.displacement / CM3:.6g}", "cm³/rev", "n a 2 r tanθ")
     for m in range(1, SHOWN_MULTIPLES + 1):
-        h = r.harmonic(m * r.n)
+        moment, torque = r.harmonic(m * r.n)
         label = "n" if m == 1 else f"{m}n"
-        row(f"harmonic order {m * r.n} ({label})", f"{h.moment:.4g} / {h.torque:.4g}", "N·m",
+        row(f"harmonic order {m * r.n} ({label})", f"{moment.amplitude:.4g} / {torque.amplitude:.4g}", "N·m",
             "amplitude in moment / torque")
     out.print(table)

@@ -7,6 +7,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
+from ..model.units import MM
 from .common import JsonOpt, SpecArgs, cell, guarded, load_specs, out, print_json
 
 NAME = "dal"
@@ -40,7 +41,7 @@ def command(
         table.add_column(col, justify="left" if col in ("spec", VERDICT) else "right")
     for r in rows:
         table.add_row(
-            cell(r["name"] or r["file"]), fmt(r["lambda"], 4), fmt(r["l"] * 1e3, 5), str(r["delta"]),
+            cell(r["name"] or r["file"]), fmt(r["lambda"], 4), fmt(r["l"] / MM, 5), str(r["delta"]),
             fmt(r["dal0"], 5), fmt(r["dal1"], 5), fmt(r["dal"], 5), fmt(r["C"], 4), fmt(r["K"], 4),
             fmt(r["nu"], 4), r["verdict"],
         )

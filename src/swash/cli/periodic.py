@@ -10,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import BAR, KW, MS, RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, out, present, save, say, targets,
     warn,
@@ -19,7 +19,6 @@ from .common import (
 NAME = "periodic"
 FILES = ["periodic.csv", "orbit.csv", "periodic.png"]
 SWEEP_FILES = ["periodic.csv", "periodic.png"]
-BAR = 1e5
 SHOWN_MULTIPLES = 3
 """The table shows the harmonics of orders n, 2n, 3n (--json lists them up to 4n)."""
 OMEGA_WORDS = {"option": "--omega", "spec": "the spec's [operating] omega_max", "default": "default",
@@ -117,7 +116,7 @@ def show(r) -> None:
 
     row("verdict", _verdict(r), "", r.message)
     if o is not None:
-        row("period T = 2π/(n ω)", f"{o.period * 1e3:.6g}", "ms", f"n = {r.design.n} pulses per revolution")
+        row("period T = 2π/(n ω)", f"{o.period / MS:.6g}", "ms", f"n = {r.design.n} pulses per revolution")
         row("θ mean over a period", _deg(o.theta_mean), "deg")
         row("averaged equilibrium", _deg(o.averaged_equilibrium), "deg",
             "-" if o.averaging_error is None else f"the error of averaging: {math.degrees(o.averaging_error):+.3g}°")
@@ -126,7 +125,7 @@ def show(r) -> None:
         row("ripple θmax − θmin", _deg(o.ripple, 4), "deg")
         mags = ", ".join(f"{abs(m):.6g}" for m in o.multipliers)
         row("Floquet |μ|", mags, "", "stable when every |μ| < 1")
-        row("mean shaft torque", f"{o.mean_torque:.6g}", "N·m", f"indicated power {o.indicated_power / 1e3:.4g} kW")
+        row("mean shaft torque", f"{o.mean_torque:.6g}", "N·m", f"indicated power {o.indicated_power / KW:.4g} kW")
         row("torque peak-to-peak", f"{o.torque_peak_to_peak:.6g}", "N·m",
             f"{o.torque_min:.6g} to {o.torque_max:.6g}")
         for h_t, h_q in list(zip(o.theta_harmonics, o.torque_harmonics))[:SHOWN_MULTIPLES]:

@@ -55,7 +55,7 @@ def command(
 
 
 def show(results) -> None:
-    from ..model.parameters import RPM
+    from ..model.units import RPM
 
     table = Table(title="Design reports")
     for col in ("spec", "verdict", "envelope check", "controllable", "margin [rpm]", "page"):

@@ -104,7 +104,7 @@ def contents(runs):
 
 
 def _branch(r: dict) -> str:
-    from ..model.parameters import RPM
+    from ..model.units import RPM
 
     if r["branch_lost_speed"] is not None:
         return f"left at {r['branch_lost_speed'] / RPM:.6g} rpm (t = {r['branch_lost_time']:.4g} s)"

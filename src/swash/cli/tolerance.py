@@ -9,7 +9,8 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM, VARIABLE
+from ..model.parameters import VARIABLE
+from ..model.units import RPM
 from .common import JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, guarded, load_specs, out, present, save, targets
 
 NAME = "tolerance"

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from ..errors import InputError, QuantityError
 from ..model import Design
-from ..model.parameters import PARAMETERS, RPM, SWEEPABLE, VARIABLE, unknown
+from ..model.parameters import PARAMETERS, SWEEPABLE, VARIABLE, unknown
+from ..model.units import RPM
 from .units import grid, parse_span, to_si
 
 

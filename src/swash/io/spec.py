@@ -25,6 +25,7 @@ from pydantic import (
 from ..errors import QuantityError
 from ..model import Design
 from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SI_UNITS, SWEEPABLE
+from ..model.units import BAR, MM
 from .units import parse_span, to_si
 
 
@@ -173,8 +174,8 @@ class Gas(_Table):
             raise ValueError(f"`{missing}` is missing (give `suction` and `discharge`, or a `refrigerant` with "
                              "`evaporating` and `condensing`)")
         if not self.discharge > self.suction:
-            raise ValueError(f"`discharge` must be above `suction`; got {self.discharge / 1e5:.6g} bar and "
-                             f"{self.suction / 1e5:.6g} bar")
+            raise ValueError(f"`discharge` must be above `suction`; got {self.discharge / BAR:.6g} bar and "
+                             f"{self.suction / BAR:.6g} bar")
         return self
 
 
@@ -258,8 +259,8 @@ class Spec(_Table):
             raise ValueError("[gas] needs a [followers] table with `bore`: the gas acts on the pistons")
         pitch = 2.0 * self.r * math.sin(math.pi / f.n)
         if not f.bore < pitch:
-            raise ValueError(f"`followers.bore` must fit on the pitch circle, below 2 r sin(pi/n) = {pitch * 1e3:.6g} mm "
-                             f"for n = {f.n} and r = {self.r * 1e3:.6g} mm; got {f.bore * 1e3:.6g} mm")
+            raise ValueError(f"`followers.bore` must fit on the pitch circle, below 2 r sin(pi/n) = {pitch / MM:.6g} mm "
+                             f"for n = {f.n} and r = {self.r / MM:.6g} mm; got {f.bore / MM:.6g} mm")
         for table, key in (("operating", "theta_min"), ("operating", "theta_max"), ("stops", "theta_min"),
                            ("stops", "theta_max")):
             value = getattr(getattr(self, table), key) if getattr(self, table) is not None else None

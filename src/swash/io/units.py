@@ -24,6 +24,7 @@ import re
 
 from ..errors import QuantityError
 from ..model.parameters import SI_UNITS
+from ..model.units import BAR, CM3, DEG, HZ, MM, MS, RPM
 
 PINT_UNITS = {
     "mass": "kg",
@@ -117,17 +118,17 @@ def _to_si(value: object, dimension: str) -> float:
 
 
 FAST_UNITS = {
-    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6},
+    "length": {"m": 1.0, "mm": MM, "cm": 1e-2, "um": 1e-6},
     "mass": {"kg": 1.0, "g": 1e-3},
     "inertia": {"kg*m**2": 1.0, "g*cm**2": 1e-7, "kg*mm**2": 1e-6},
-    "angle": {"rad": 1.0, "deg": math.pi / 180.0, "°": math.pi / 180.0},
-    "angular_speed": {"rad/s": 1.0, "rpm": math.pi / 30.0, "Hz": 2.0 * math.pi},
+    "angle": {"rad": 1.0, "deg": DEG, "°": DEG},
+    "angular_speed": {"rad/s": 1.0, "rpm": RPM, "Hz": HZ},
     "stiffness": {"N*m/rad": 1.0},
     "damping": {"N*m*s/rad": 1.0},
     "moment": {"N*m": 1.0},
-    "time": {"s": 1.0, "ms": 1e-3},
-    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2},
-    "volume": {"m**3": 1.0, "cm**3": 1e-6, "cc": 1e-6, "mm**3": 1e-9},
+    "time": {"s": 1.0, "ms": MS},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": BAR, "mbar": 1e2},
+    "volume": {"m**3": 1.0, "cm**3": CM3, "cc": CM3, "mm**3": 1e-9},
     "temperature": {"K": 1.0},
 }
 """The most common units, read without pint (whose import and registry cost about 0.4 s of a

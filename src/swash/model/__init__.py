@@ -41,7 +41,7 @@ _WHERE = {
     "parameter": "parameters",
     "parameter_value": "equilibrium",
     "PARAMETERS": "parameters",
-    "RPM": "parameters",
+    "RPM": "units",
     "scaled_basis": "basis",
     "static_moment": "equations",
     "stiffness": "equations",

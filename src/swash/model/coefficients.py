@@ -13,12 +13,12 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .design import Design
-from .gas_load import GasLoad
+from .gas_load import GAS_COLUMNS, GasLoad
 from .parameters import theta_limit
 
 COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment")
 """The Design fields the coefficients are made of."""
-GAS_FIELDS = ("bore", "clearance", "kappa", "suction", "discharge", "crankcase")
+GAS_FIELDS = tuple(name for name in GAS_COLUMNS if name not in COLUMNS)
 """The further fields of a design with a gas cycle (with n and r, the gas moment's)."""
 
 

@@ -41,7 +41,21 @@ from functools import cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import gas_cycle
 from . import gas_taylor as tj
+from .gas_cycle import (
+    TWO_PI,
+    Constants,
+    GasCycle,
+    Stroke,
+    constants,
+    polytrope,
+    polytropic,
+    pressure,
+    pressure_slope,
+    stroke,
+    travel,
+)
 
 Array = NDArray[np.float64]
 
@@ -55,31 +69,6 @@ MAX_ORDER = 3
 """Highest θ-derivative of P* and M_gas offered."""
 CHUNK = 2048
 """P* is evaluated on flat chunks of this many (design, θ) points: the node arrays stay in cache."""
-TWO_PI = 2.0 * math.pi
-
-
-@dataclass(frozen=True)
-class GasCycle:
-    """The ideal compressor cycle of one design's cylinders (all absolute pressures, SI).
-
-    ``n`` pistons (n ≥ 3) of bore d on a pitch circle of radius r, clearance (dead)
-    volume V0 > 0 per cylinder at TDC, polytropic exponent 1 ≤ κ ≤ 1.67 (κ = 1 is the
-    isothermal cycle, handled exactly), suction Ps > 0 and discharge Pd ≥ Ps.
-    Any field may be an array: designs broadcast against each other and against θ.
-    """
-
-    n: int | ArrayLike
-    bore: float | ArrayLike
-    r: float | ArrayLike
-    clearance: float | ArrayLike
-    kappa: float | ArrayLike
-    suction: float | ArrayLike
-    discharge: float | ArrayLike
-
-    @property
-    def area(self) -> Array:
-        """Piston area a = π d²/4."""
-        return np.pi * np.asarray(self.bore, dtype=float) ** 2 / 4.0
 
 
 @dataclass(frozen=True)
@@ -100,83 +89,46 @@ class ValveEvents:
     psi_discharge: Array
 
 
-def _fields(gas: GasCycle) -> tuple[Array, ...]:
-    """(n, a, r, V0, κ, Ps, Pd) as float arrays."""
-    values = (gas.n, gas.bore, gas.r, gas.clearance, gas.kappa, gas.suction, gas.discharge)
-    n, d, r, V0, kap, Ps, Pd = (np.asarray(v, dtype=float) for v in values)
-    return n, np.pi * d * d / 4.0, r, V0, kap, Ps, Pd
-
-
-def _re_expansion_swept(V0: Array, kap: Array, Ps: Array, Pd: Array) -> tuple[Array, Array]:
-    """(V4 − V0, V0/V4), with V4 = V0 (Pd/Ps)^(1/κ); expm1 keeps Pd ≈ Ps accurate."""
-    log_ratio = np.log(Pd / Ps)
-    return V0 * np.expm1(log_ratio / kap), np.exp(-log_ratio / kap)
-
-
 def cylinder_volume(psi: ArrayLike, theta: ArrayLike, gas: GasCycle) -> Array:
     """V = V0 + a r tanθ (1 + sin ψ): TDC at ψ = −π/2 holds V0 at every stroke."""
-    _, a, r, V0, *_ = _fields(gas)
-    x = np.asarray(psi, dtype=float) + np.pi / 2.0
-    return V0 + a * r * np.tan(theta) * 2.0 * np.sin(x / 2.0) ** 2
+    c = constants(gas)
+    return c.V0 + c.ar * np.tan(theta) * travel(np.asarray(psi, dtype=float) + np.pi / 2.0)
 
 
 def displacement(theta: ArrayLike, gas: GasCycle) -> Array:
     """Swept volume per revolution n a 2 r tanθ (stroke s = 2 r tanθ)."""
-    n, a, r, *_ = _fields(gas)
-    return n * a * 2.0 * r * np.tan(theta)
+    return gas_cycle.displacement(theta, *(np.asarray(v, dtype=float) for v in (gas.n, gas.bore, gas.r)))
 
 
 def no_flow_angle(gas: GasCycle) -> Array:
     """The θ below which no valve opens: V1 = V4, i.e. tanθ = (V4 − V0)/(2 a r)."""
-    _, a, r, V0, kap, Ps, Pd = _fields(gas)
-    return np.arctan(_re_expansion_swept(V0, kap, Ps, Pd)[0] / (2.0 * a * r))
-
-
-def _suction_fraction(theta: ArrayLike, gas: GasCycle) -> tuple[Array, NDArray[np.bool_], Array]:
-    """(u_s, flows, Δ): u_s = (V4 − V0)/Δ = 1 + sin ψ_s, Δ = a r tanθ; gas flows iff u_s < 2."""
-    _, a, r, V0, kap, Ps, Pd = _fields(gas)
-    swept, _ = _re_expansion_swept(V0, kap, Ps, Pd)
-    delta = a * r * np.tan(theta)
-    safe = np.where(delta > 0.0, delta, 1.0)
-    u_s = np.where(delta > 0.0, swept / safe, np.where(swept > 0.0, np.inf, 0.0))  # Pd = Ps flows at θ = 0+
-    return u_s, u_s < 2.0, delta
+    c = constants(gas)
+    return np.arctan(c.swept / (2.0 * c.ar))
 
 
 def valve_events(theta: ArrayLike, gas: GasCycle) -> ValveEvents:
-    """V1, V4, p_b, V2, flow and the ψ of suction and discharge opening, all closed form."""
-    *_, V0, kap, Ps, Pd = _fields(gas)
-    u_s, flows, delta = _suction_fraction(theta, gas)
-    swept, rho = _re_expansion_swept(V0, kap, Ps, Pd)
-    V1 = V0 + 2.0 * delta
-    half = np.where(flows, u_s / 2.0, 0.0)
-    x_s = np.where(flows, 2.0 * np.arcsin(np.sqrt(half)), np.pi)
-    # 2 − u_d = 2(1 − ρ) + ρ u_s measured from BDC: u_d = ρ (2 − u_s) exactly.
-    x_d = np.where(flows, np.pi + 2.0 * np.arcsin(np.sqrt(np.clip(1.0 - rho * (1.0 - half), 0.0, 1.0))), TWO_PI)
+    """V1, V4, p_b, V2, flow and the ψ of suction and discharge opening, all closed form
+    (:func:`swash.model.gas_cycle.stroke`)."""
+    c = constants(gas)
+    st = stroke(theta, c)
     return ValveEvents(
-        V1=V1,
-        V4=V0 + swept + 0.0 * V1,  # broadcast like the others
-        p_b=np.where(flows, Ps, Pd * (V0 / V1) ** kap),
-        V2=np.where(flows, V1 * rho, V0),
-        flows=flows,
-        psi_suction=x_s - np.pi / 2.0,
-        psi_discharge=x_d - np.pi / 2.0,
+        V1=st.V1,
+        V4=c.V0 + c.swept + 0.0 * st.V1,  # broadcast like the others
+        p_b=np.where(st.flows, c.Ps, polytropic(st.V1, c.Pd, c.V0, c.kappa)),
+        V2=np.where(st.flows, st.V1 * c.rho, c.V0),
+        flows=st.flows,
+        psi_suction=st.x_s - np.pi / 2.0,
+        psi_discharge=st.x_d - np.pi / 2.0,
     )
 
 
 def cylinder_pressure(psi: ArrayLike, theta: ArrayLike, gas: GasCycle) -> Array:
     """p of one cylinder at any ψ (wrapped into one cycle): re-expansion and suction while
-    the volume grows, compression and discharge while it shrinks (the model notes, gas section).
-
-    Both polytropes lie on the right side of their valve pressure, so p = clip(p_poly, Ps, Pd)
-    with p_poly = Pd (V0/V)^κ growing and p_b (V1/V)^κ shrinking.
-    """
-    _, a, r, V0, kap, Ps, Pd = _fields(gas)
-    ev = valve_events(theta, gas)
+    the volume grows, compression and discharge while it shrinks (the model notes, gas section;
+    :func:`swash.model.gas_cycle.pressure`)."""
+    c = constants(gas)
     x = np.mod(np.asarray(psi, dtype=float) + np.pi / 2.0, TWO_PI)
-    V = V0 + a * r * np.tan(theta) * 2.0 * np.sin(x / 2.0) ** 2
-    growing = x <= np.pi
-    p_poly = np.where(growing, Pd * (V0 / V) ** kap, ev.p_b * (ev.V1 / V) ** kap)
-    return np.clip(p_poly, Ps, Pd)
+    return pressure(polytrope(travel(x), x <= np.pi, c, stroke(theta, c))[1], c)
 
 
 @cache
@@ -197,8 +149,8 @@ class _Cycle:
     are their lengths and ``w`` the unit weights. Without flow both follow Pd (V0/V)^κ.
     """
 
-    fields: tuple[Array, ...]
-    flows: NDArray[np.bool_]
+    c: Constants
+    st: Stroke
     x_s: list
     x_d: list
     w: Array
@@ -211,55 +163,50 @@ class _Cycle:
     V_c: list
     p_c: list
     V_ref: list
-    delta: list
     ddelta: list
 
 
 def _cycle(theta: ArrayLike, gas: GasCycle, K: int) -> _Cycle:
-    """Valve events and the integrand's parts as jets of order K in θ (closed form events)."""
-    fields = _fields(gas)
-    _, a, r, V0, kap, Ps, Pd = fields
-    th = np.asarray(theta, dtype=float)
-    shape = np.broadcast_shapes(th.shape, *(f.shape for f in fields))
-    th = np.broadcast_to(th, shape)
-    s, c = tj.sin_cos(tj.variable(th, K))
-    tan = tj.div(s, c)
+    """The valve events and the integrand's parts as jets of order K in θ: the closed forms of
+    :mod:`swash.model.gas_cycle` (their values) carried to their θ-derivatives."""
+    c = constants(gas)
+    shape = np.broadcast_shapes(np.shape(theta), *(np.shape(v) for v in c))
+    th = np.broadcast_to(np.asarray(theta, dtype=float), shape)
+    st = stroke(th, c)
+    s, co = tj.sin_cos(tj.variable(th, K))
+    tan = tj.div(s, co)
     sec2 = tj.mul(tan, tan)
     sec2[0] = sec2[0] + 1.0
-    delta, ddelta = [a * r * t for t in tan], [a * r * t for t in sec2]
-    swept, rho = _re_expansion_swept(V0, kap, Ps, Pd)
-    u_s0, flows, _ = _suction_fraction(th, gas)
+    delta, ddelta = [c.ar * t for t in tan], [c.ar * t for t in sec2]
     one = tj.const(1.0, delta)
-    stroked = flows & (delta[0] > 0.0)
-    half_us = tj.div(tj.const(swept / 2.0, delta), tj.where(stroked, delta, one))
+    stroked = st.flows & (delta[0] > 0.0)
+    half_us = tj.div(tj.const(c.swept / 2.0, delta), tj.where(stroked, delta, one))
     half_us = tj.where(stroked, half_us, tj.const(0.0, delta))
-    half_us[0] = np.where(flows, u_s0, 0.0) / 2.0  # the flow test's own u_s: 1 − u_s/2 > 0 exactly
-    gap = [o - h for o, h in zip(one, half_us)]  # 1 − u_s/2 = (V1 − V4)/(V1 − V0) > 0 with flow
-    gap = tj.where(flows, gap, one)
+    half_us[0] = st.half  # the flow test's own u_s: 1 − u_s/2 > 0 exactly
+    gap = tj.where(st.flows, [o - h for o, h in zip(one, half_us)], one)  # 1 − u_s/2
     x_s = [2.0 * y for y in tj.arcsin(tj.sqrt(half_us), gap)]
-    rho_gap = [rho * g for g in gap]
+    rho_gap = [c.rho * g for g in gap]
     x_d = [2.0 * y for y in tj.arcsin(tj.sqrt([o - g for o, g in zip(one, rho_gap)]), rho_gap)]
-    x_d[0] = x_d[0] + np.pi
-    x_s = tj.where(flows, x_s, tj.const(np.pi, delta))
-    x_d = tj.where(flows, x_d, tj.const(TWO_PI, delta))
+    x_s = tj.where(st.flows, x_s, tj.const(np.pi, delta))
+    x_d = tj.where(st.flows, x_d, tj.const(TWO_PI, delta))
+    x_s[0], x_d[0] = st.x_s, st.x_d  # the values are the stroke's closed forms (opening_angles)
     tau, w = _graded_rule()
     tau = tau.reshape((-1,) + (1,) * len(shape))
-    w = w.reshape(tau.shape)
     x_e = [xk * tau for xk in x_s]
     length_c = [x_d[0] - np.pi] + x_d[1:]
     x_c = [xk - lk * tau for xk, lk in zip(x_d, length_c)]
     V1 = [2.0 * d for d in delta]
-    V1[0] = V1[0] + V0
-    V_ref = tj.where(flows, V1, tj.const(V0, delta))
-    u_e, V_e = _node_volumes(x_e, delta, V0)
-    u_c, V_c = _node_volumes(x_c, delta, V0)
-    p_e = [Pd * pk for pk in tj.power(tj.div(V_e, tj.const(V0, V_e)), -kap)]
-    p_c = [np.where(flows, Ps, Pd) * pk for pk in tj.power(tj.div(V_c, V_ref), -kap)]
-    return _Cycle(fields, flows, x_s, x_d, w, x_s, length_c, u_e, V_e, p_e, u_c, V_c, p_c, V_ref, delta, ddelta)
+    V1[0] = V1[0] + c.V0
+    V_ref = tj.where(st.flows, V1, tj.const(c.V0, delta))  # the stroke's V_ref, as a jet
+    u_e, V_e = _node_volumes(x_e, delta, c.V0)
+    u_c, V_c = _node_volumes(x_c, delta, c.V0)
+    p_e = [c.Pd * pk for pk in tj.power(tj.div(V_e, tj.const(c.V0, V_e)), -c.kappa)]  # polytropic, as jets
+    p_c = [st.p_ref * pk for pk in tj.power(tj.div(V_c, V_ref), -c.kappa)]
+    return _Cycle(c, st, x_s, x_d, w, x_s, length_c, u_e, V_e, p_e, u_c, V_c, p_c, V_ref, ddelta)
 
 
 def _node_volumes(x: list, delta: list, V0: Array) -> tuple[list, list]:
-    """u = 1 + sin ψ = 2 sin²(x/2) and V = V0 + Δ u at the nodes."""
+    """u = 1 + sin ψ = 2 sin²(x/2) and V = V0 + Δ u at the nodes, as jets."""
     s = [np.sin(x[0] / 2.0)] if len(x) == 1 else tj.sin_cos([xk / 2.0 for xk in x])[0]
     u = [2.0 * v for v in tj.mul(s, s)]
     V = tj.mul(delta, u)
@@ -267,19 +214,28 @@ def _node_volumes(x: list, delta: list, V0: Array) -> tuple[list, list]:
     return u, V
 
 
+def _node_sum(w: Array, f: Array) -> Array:
+    """Σ_j w_j f_j over the leading (node) axis, as one matrix-vector product (no temporaries)."""
+    return (w @ f.reshape(len(w), -1)).reshape(f.shape[1:])
+
+
 def _piece_sum(length: list, w: Array, f: list) -> list:
-    return tj.mul(length, [np.sum(w * fk, axis=0) for fk in f])
+    return tj.mul(length, [_node_sum(w, fk) for fk in f])
 
 
-def _polytropic_mean(cy: _Cycle, f_e: Array, f_c: Array) -> Array:
+def _polytropic_mean(length_e, u_e, length_c, u_c, w: Array, f_e: Array, f_c: Array) -> Array:
     """(1/2π) ∫ f (1 + sin ψ) dψ over the two polytropic pieces, f given at their nodes."""
-    e = cy.length_e[0] * np.sum(cy.w * f_e * cy.u_e[0], axis=0)
-    return (e + cy.length_c[0] * np.sum(cy.w * f_c * cy.u_c[0], axis=0)) / TWO_PI
+    return (length_e * _node_sum(w, f_e * u_e) + length_c * _node_sum(w, f_c * u_c)) / TWO_PI
+
+
+def _constant_pieces(c: Constants, x_s: Array, x_d: Array) -> Array:
+    """(1/2π) ∫ p (1 + sin ψ) dψ over suction (Ps from x_s to π) and discharge (Pd from x_d to 2π)."""
+    return (c.Ps * (np.pi - x_s + np.sin(x_s)) + c.Pd * (TWO_PI - x_d + np.sin(x_d))) / TWO_PI
 
 
 def _in_chunks(fn, theta: ArrayLike, gas: GasCycle):
     """fn(theta, gas) on flat chunks of the broadcast inputs; fn's leading axes are kept."""
-    values = (theta, gas.n, gas.bore, gas.r, gas.clearance, gas.kappa, gas.suction, gas.discharge)
+    values = (theta, *gas.values())
     shape = np.broadcast_shapes(*(np.shape(v) for v in values))
     size = math.prod(shape)
     if size <= CHUNK:
@@ -309,59 +265,40 @@ def balance_pressure(theta: ArrayLike, gas: GasCycle, order: int = 1) -> Array:
     return _in_chunks(lambda th, g: _balance_pressure(th, g, order), theta, gas)
 
 
-def _balance_pressure_lean(theta: ArrayLike, gas: GasCycle, order: int) -> Array:
-    """P* and dP*/dθ (order ≤ 1) by the same closed-form events and graded Gauss rule as the
-    jets of :func:`_cycle`, written out without them: the hot path of simulations and checks,
-    where a few angles are asked for at a time (the jet form costs several times more there)."""
-    _, a, r, V0, kap, Ps, Pd = _fields(gas)
-    th = np.asarray(theta, dtype=float)
-    shape = np.broadcast_shapes(th.shape, a.shape, r.shape, V0.shape, kap.shape, Ps.shape, Pd.shape)
-    swept, rho = _re_expansion_swept(V0, kap, Ps, Pd)
-    tan = np.tan(th)
-    delta = a * r * tan
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u_s = np.where(delta > 0.0, swept / np.where(delta > 0.0, delta, 1.0), np.where(swept > 0.0, np.inf, 0.0))
-    flows = u_s < 2.0
-    half = np.where(flows, u_s, 0.0) / 2.0
-    gap = np.where(flows, 1.0 - half, 1.0)
-    x_s = np.where(flows, 2.0 * np.arctan2(np.sqrt(half), np.sqrt(gap)), np.pi)
-    rho_gap = rho * gap
-    x_d = np.where(flows, np.pi + 2.0 * np.arctan2(np.sqrt(np.maximum(1.0 - rho_gap, 0.0)), np.sqrt(rho_gap)), TWO_PI)
+def _balance_pressure_lean(theta: ArrayLike, c: Constants, order: int) -> Array:
+    """P* and dP*/dθ (order ≤ 1) by the kernels of :mod:`swash.model.gas_cycle` and the graded
+    Gauss rule of :func:`_cycle`, without jets: the hot path of simulations and checks, where a
+    few angles are asked for at a time (the jet form costs several times more there)."""
+    shape = np.broadcast_shapes(np.shape(theta), *(np.shape(v) for v in c[1:]))
+    st = stroke(theta, c)
     tau, w = _graded_rule()
     tau = tau.reshape((-1,) + (1,) * len(shape))
-    w = w.reshape(tau.shape)
-    length_c = x_d - np.pi
-    u_e = 2.0 * np.sin(x_s * tau / 2.0) ** 2
-    u_c = 2.0 * np.sin((x_d - length_c * tau) / 2.0) ** 2
-    V_e, V_c = V0 + delta * u_e, V0 + delta * u_c
-    V_ref = np.where(flows, V0 + 2.0 * delta, V0)
-    p_e = Pd * (V_e / V0) ** -kap
-    p_c = np.where(flows, Ps, Pd) * (V_c / V_ref) ** -kap
-    constant = Ps * (np.pi - x_s + np.sin(x_s)) + Pd * (TWO_PI - x_d + np.sin(x_d))
-    out = [(x_s * np.sum(w * p_e * u_e, axis=0) + length_c * np.sum(w * p_c * u_c, axis=0) + constant) / TWO_PI]
+    length_c = st.x_d - np.pi
+    u_e, u_c = travel(st.x_s * tau), travel(st.x_d - length_c * tau)
+    V_e, p_e, rate_e = polytrope(u_e, True, c, st)
+    V_c, p_c, rate_c = polytrope(u_c, False, c, st)
+    out = [_polytropic_mean(st.x_s, u_e, length_c, u_c, w, p_e, p_c) + _constant_pieces(c, st.x_s, st.x_d)]
     if order >= 1:
-        ddelta = a * r * (1.0 + tan * tan)
-        h_e = -kap * p_e * ddelta * u_e * (u_e / V_e)
-        h_c = kap * p_c * ddelta * u_c * (np.where(flows, 2.0 / V_ref, 0.0) - u_c / V_c)
-        out.append((x_s * np.sum(w * h_e, axis=0) + length_c * np.sum(w * h_c, axis=0)) / TWO_PI)
+        h_e = pressure_slope(p_e, u_e, V_e, rate_e, c.kappa, st.ddelta)
+        h_c = pressure_slope(p_c, u_c, V_c, rate_c, c.kappa, st.ddelta)
+        out.append(_polytropic_mean(st.x_s, u_e, length_c, u_c, w, h_e, h_c))
     return np.stack([np.broadcast_to(o, shape) for o in out])
 
 
 def _balance_pressure(theta: ArrayLike, gas: GasCycle, order: int, lean: bool = True) -> Array:
     if order <= 1 and lean:
-        return _balance_pressure_lean(theta, gas, order)
+        return _balance_pressure_lean(theta, constants(gas), order)
     cy = _cycle(theta, gas, max(order - 1, 0))
-    _, _, _, _, kap, Ps, Pd = cy.fields
-    xs, xd = cy.x_s[0], cy.x_d[0]
-    constant = Ps * (np.pi - xs + np.sin(xs)) + Pd * (TWO_PI - xd + np.sin(xd))  # suction, discharge
-    out = [_polytropic_mean(cy, cy.p_e[0], cy.p_c[0]) + constant / TWO_PI]
+    c = cy.c
+    out = [_polytropic_mean(cy.x_s[0], cy.u_e[0], cy.length_c[0], cy.u_c[0], cy.w, cy.p_e[0], cy.p_c[0])
+           + _constant_pieces(c, cy.x_s[0], cy.x_d[0])]
     if order >= 1:
         slope = tj.div(cy.u_e, cy.V_e)
-        h_e = [-kap * hk for hk in tj.mul(tj.mul(cy.p_e, cy.ddelta), tj.mul(cy.u_e, slope))]
-        ref_rate = tj.where(cy.flows, tj.div(tj.const(2.0, cy.V_ref), cy.V_ref), tj.const(0.0, cy.V_ref))
+        h_e = [-c.kappa * hk for hk in tj.mul(tj.mul(cy.p_e, cy.ddelta), tj.mul(cy.u_e, slope))]
+        ref_rate = tj.where(cy.st.flows, tj.div(tj.const(2.0, cy.V_ref), cy.V_ref), tj.const(0.0, cy.V_ref))
         rate_c = [rk - sk for rk, sk in zip(ref_rate, tj.div(cy.u_c, cy.V_c))]
-        h_c = [kap * hk for hk in tj.mul(tj.mul(cy.p_c, cy.ddelta), tj.mul(cy.u_c, rate_c))]
-        total = [e + c for e, c in zip(_piece_sum(cy.length_e, cy.w, h_e), _piece_sum(cy.length_c, cy.w, h_c))]
+        h_c = [c.kappa * hk for hk in tj.mul(tj.mul(cy.p_c, cy.ddelta), tj.mul(cy.u_c, rate_c))]
+        total = [e + k for e, k in zip(_piece_sum(cy.length_e, cy.w, h_e), _piece_sum(cy.length_c, cy.w, h_c))]
         out += [math.factorial(k) * tk / TWO_PI for k, tk in enumerate(total)]
     return np.stack(np.broadcast_arrays(*out))
 
@@ -377,21 +314,25 @@ def balance_pressure_gradient(theta: ArrayLike, gas: GasCycle) -> dict[str, Arra
 
 def _balance_gradient(theta: ArrayLike, gas: GasCycle) -> dict[str, Array]:
     cy = _cycle(theta, gas, 0)
-    _, _, _, V0, kap, Ps, Pd = cy.fields
-    flows, delta = cy.flows, cy.delta[0]
+    c, st = cy.c, cy.st
+    flows, delta = st.flows, st.delta
     u_e, V_e, p_e, u_c, V_c, p_c, V_ref = (j[0] for j in (cy.u_e, cy.V_e, cy.p_e, cy.u_c, cy.V_c, cy.p_c, cy.V_ref))
     excess_e = -delta * u_e / V_e  # V0/V − 1
     excess_c = np.where(flows, delta * (2.0 - u_c) / V_c, -delta * u_c / V_c)  # V_ref/V − 1
-    xs, xd = cy.x_s[0], cy.x_d[0]
+    xs, xd = st.x_s, st.x_d
     on_suction = np.where(flows, np.pi - xs + np.sin(xs), 0.0) / TWO_PI
     on_discharge = np.where(flows, TWO_PI - xd + np.sin(xd), 0.0) / TWO_PI
-    scaled_c = p_c / np.where(flows, Ps, Pd)
+    scaled_c = p_c / st.p_ref
     zero = 0.0 * p_c
+
+    def mean(f_e, f_c):
+        return _polytropic_mean(xs, u_e, cy.length_c[0], u_c, cy.w, f_e, f_c)
+
     return {
-        "suction": _polytropic_mean(cy, zero * p_e, np.where(flows, scaled_c, 0.0)) + on_suction,
-        "discharge": _polytropic_mean(cy, p_e / Pd, np.where(flows, 0.0, scaled_c)) + on_discharge,
-        "kappa": _polytropic_mean(cy, p_e * np.log1p(excess_e), p_c * np.log1p(excess_c)),
-        "clearance": _polytropic_mean(cy, -kap * p_e * excess_e / V0, -kap * p_c * excess_c / V_ref),
+        "suction": mean(zero * p_e, np.where(flows, scaled_c, 0.0)) + on_suction,
+        "discharge": mean(p_e / c.Pd, np.where(flows, 0.0, scaled_c)) + on_discharge,
+        "kappa": mean(p_e * np.log1p(excess_e), p_c * np.log1p(excess_c)),
+        "clearance": mean(-c.kappa * p_e * excess_e / c.V0, -c.kappa * p_c * excess_c / V_ref),
     }
 
 
@@ -404,8 +345,8 @@ def _sec2_derivatives(theta: ArrayLike, order: int) -> list[Array]:
 
 def crankcase_slope(theta: ArrayLike, gas: GasCycle, order: int = 0) -> Array:
     """∂M_gas/∂Pc = −n a r sec²θ (exact: Pc enters linearly) and its θ-derivatives, (order+1, ...)."""
-    n, a, r, *_ = _fields(gas)
-    return np.stack(np.broadcast_arrays(*(-n * a * r * s for s in _sec2_derivatives(theta, order))))
+    c = constants(gas)
+    return np.stack(np.broadcast_arrays(*(-c.n * c.ar * s for s in _sec2_derivatives(theta, order))))
 
 
 def gas_moment(theta: ArrayLike, gas: GasCycle, crankcase: ArrayLike, order: int = 1) -> Array:
@@ -414,11 +355,11 @@ def gas_moment(theta: ArrayLike, gas: GasCycle, crankcase: ArrayLike, order: int
     Shape (order+1, ...); raising Pc reduces the stroke (the model notes, gas section).
     """
     if order <= 1 and np.size(theta) <= CHUNK:  # the hot path: a few angles at a time
-        n, a, r, *_ = _fields(gas)
-        nar = n * a * r
+        c = constants(gas)
+        nar = c.n * c.ar
         t = np.tan(theta)
         sec2 = 1.0 + t * t
-        ps = _balance_pressure_lean(theta, gas, order)
+        ps = _balance_pressure_lean(theta, c, order)
         excess = ps[0] - np.asarray(crankcase, dtype=float)
         if order == 0:
             return (nar * sec2 * excess)[None]
@@ -433,13 +374,12 @@ def gas_moment(theta: ArrayLike, gas: GasCycle, crankcase: ArrayLike, order: int
 def _indicated_work(theta: ArrayLike, gas: GasCycle) -> Array:
     """W = κ/(κ−1) Ps (V1 − V4) [(Pd/Ps)^((κ−1)/κ) − 1] per cylinder and cycle, written as
     Ps (V1 − V4) L expm1(z)/z with L = ln(Pd/Ps), z = L (κ−1)/κ: exact at κ = 1; 0 without flow."""
-    *_, V0, kap, Ps, Pd = _fields(gas)
-    _, flows, delta = _suction_fraction(theta, gas)
-    swept, _ = _re_expansion_swept(V0, kap, Ps, Pd)
-    log_ratio = np.log(Pd / Ps)
-    z = log_ratio * (kap - 1.0) / kap
+    c = constants(gas)
+    st = stroke(theta, c)
+    log_ratio = np.log(c.Pd / c.Ps)
+    z = log_ratio * (c.kappa - 1.0) / c.kappa
     growth = np.where(z > 0.0, np.expm1(z) / np.where(z > 0.0, z, 1.0), 1.0)
-    return np.where(flows, Ps * (2.0 * delta - swept) * log_ratio * growth, 0.0)
+    return np.where(st.flows, c.Ps * (2.0 * st.delta - c.swept) * log_ratio * growth, 0.0)
 
 
 def mean_torque(theta: ArrayLike, gas: GasCycle) -> Array:
@@ -450,9 +390,8 @@ def mean_torque(theta: ArrayLike, gas: GasCycle) -> Array:
 
 def volumetric_efficiency(theta: ArrayLike, gas: GasCycle) -> Array:
     """Ideal (V1 − V4)/(V1 − V0) = 1 − u_s/2, 0 without flow (also at θ = 0)."""
-    u_s, flows, delta = _suction_fraction(theta, gas)
-    flows = flows & (delta > 0.0)
-    return np.where(flows, 1.0 - np.where(flows, u_s, 0.0) / 2.0, 0.0)
+    st = stroke(theta, constants(gas))
+    return np.where(st.flows & (st.delta > 0.0), 1.0 - st.half, 0.0)
 
 
 def indicated_power(theta: ArrayLike, gas: GasCycle, omega: ArrayLike) -> Array:

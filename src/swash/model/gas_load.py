@@ -23,10 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .design import Design
-from .gas import GasCycle, gas_moment
+from .gas import crankcase_slope, gas_moment
+from .gas_cycle import CYCLE_FIELDS, GasCycle
 
-GAS_COLUMNS = ("n", "bore", "r", "clearance", "kappa", "suction", "discharge", "crankcase")
-"""The design fields the gas moment is made of."""
+GAS_COLUMNS = CYCLE_FIELDS + ("crankcase",)
+"""The design fields the gas moment is made of: the cycle's and the crankcase pressure."""
 LINEAR = ("crankcase",)
 """Swept parameters that enter M_gas linearly (exact p-derivatives)."""
 NONLINEAR = ("suction", "discharge", "kappa", "clearance", "r")
@@ -39,7 +40,7 @@ def cycle_of(d: Design) -> GasCycle:
     """The gas cycle of a design with a [gas] table."""
     if not d.has_gas:
         raise ValueError("the design has no gas cycle")
-    return GasCycle(d.n, d.bore, d.r, d.clearance, d.kappa, d.suction, d.discharge)
+    return GasCycle(*(getattr(d, name) for name in CYCLE_FIELDS))
 
 
 def _fit(x, theta):
@@ -50,15 +51,11 @@ def _fit(x, theta):
 
 @dataclass(frozen=True)
 class GasLoad:
-    """M_gas(θ; Pc) of one design or many (fields of shape (m,)): the cycle-averaged gas moment."""
+    """M_gas(θ; Pc) of one design or many (the cycle's fields and Pc of shape (m,)): the
+    cycle-averaged gas moment, and the forcing over a revolution."""
 
-    n: np.ndarray
-    bore: np.ndarray
-    r: np.ndarray
-    clearance: np.ndarray
-    kappa: np.ndarray
-    suction: np.ndarray
-    discharge: np.ndarray
+    gas: GasCycle
+    """The cycle, its fields float arrays of one shape."""
     crankcase: np.ndarray
 
     @classmethod
@@ -70,11 +67,11 @@ class GasLoad:
 
     @classmethod
     def from_columns(cls, **cols) -> GasLoad:
-        arrays = np.broadcast_arrays(*(np.asarray(cols[name], dtype=float) for name in GAS_COLUMNS))
-        return cls(*(a.copy() for a in arrays))
+        arrays = [a.copy() for a in np.broadcast_arrays(*(np.asarray(cols[name], dtype=float) for name in GAS_COLUMNS))]
+        return cls(GasCycle(*arrays[:-1]), arrays[-1])
 
     def take(self, idx) -> GasLoad:
-        return GasLoad(*(getattr(self, name)[idx] for name in GAS_COLUMNS))
+        return GasLoad(GasCycle(*(v[idx] for v in self.gas.values())), self.crankcase[idx])
 
     @functools.cached_property
     def _scalar_load(self):
@@ -82,17 +79,17 @@ class GasLoad:
         of ``instant``)."""
         from .gas_ripple import ScalarLoad
 
-        return ScalarLoad(GasCycle(*(float(getattr(self, name)) for name in GAS_COLUMNS[:-1])), float(self.crankcase))
+        return ScalarLoad(GasCycle(*(float(v) for v in self.gas.values())), float(self.crankcase))
 
     def cycle(self, theta=None) -> GasCycle:
-        return GasCycle(*(_fit(getattr(self, name), theta) for name in GAS_COLUMNS[:-1]))
+        return GasCycle(*(_fit(v, theta) for v in self.gas.values()))
 
     def instant(self, phi, theta):
         """Fθ(φ, θ) and T(φ, θ) of all cylinders and their θ-derivatives at fixed φ
         (:func:`swash.model.gas_ripple.instantaneous`): the forcing over one revolution."""
         from .gas_ripple import InstantLoad, instantaneous
 
-        if np.size(theta) == 1 and np.size(phi) == 1 and self.n.ndim == 0:  # one run: the scalar path
+        if np.size(theta) == 1 and np.size(phi) == 1 and self.crankcase.ndim == 0:  # one run: the scalar path
             load = self._scalar_load(float(np.ravel(phi)[0]), float(np.ravel(theta)[0]))
             shape = np.broadcast_shapes(np.shape(phi), np.shape(theta))
             return InstantLoad(*(np.array(value).reshape(shape) for value in load))
@@ -130,18 +127,20 @@ class GasTerm:
         self._key = None
         self._val = None
 
+    def _cycle(self, p) -> GasCycle:
+        """The design's cycle with the swept parameter (if it is one of the cycle's) at p."""
+        values = {name: getattr(self.design, name) for name in CYCLE_FIELDS}
+        if self.kind == "nonlinear":
+            values[self.name] = p
+        return GasCycle(*(np.asarray(values[name], dtype=float) for name in CYCLE_FIELDS))
+
     def _theta_jet(self, x, p, order: int):
         """The part's θ-derivatives (order + 1, ...) at parameter value p."""
-        values = {key: getattr(self.design, key) for key in GAS_COLUMNS[:-1]} | {"crankcase": self.crankcase}
-        if self.kind != "none":
-            values[self.name] = p
-        load = GasLoad(*(np.asarray(values[key], dtype=float) for key in GAS_COLUMNS))
         if self.part == "slope":
-            from .gas import crankcase_slope
-
-            return -crankcase_slope(x, load.cycle(), order)
+            return -crankcase_slope(x, self._cycle(p), order)
+        crankcase = p if self.kind == "linear" else self.crankcase
         with np.errstate(invalid="ignore"):  # a trial point of a continuation below θ = 0 gives NaN, rejected
-            return -gas_moment(x, load.cycle(), load.crankcase, order)
+            return -gas_moment(x, self._cycle(p), np.asarray(crankcase, dtype=float), order)
 
     def table(self, x, p, theta_order: int = 2) -> list:
         if self.kind == "nonlinear":
@@ -151,11 +150,7 @@ class GasTerm:
         mid = self._theta_jet(x, p, theta_order)
         zero = [0.0 * v for v in mid]
         if self.kind == "linear":  # −M_gas = −n a r sec²θ (P* − Pc): ∂/∂Pc = n a r sec²θ
-            from .gas import crankcase_slope
-
-            load = GasLoad(*(np.asarray(getattr(self.design, key) if key != "crankcase" else 0.0, dtype=float)
-                             for key in GAS_COLUMNS))
-            return [list(mid), list(-crankcase_slope(x, load.cycle(), theta_order) + 0.0 * mid), zero]
+            return [list(mid), list(-crankcase_slope(x, self._cycle(p), theta_order) + 0.0 * mid), zero]
         return [list(mid), zero, zero]
 
     def jet(self, x, p):

@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-RPM = math.pi / 30.0
-"""1 rpm in rad/s."""
+from .units import BAR, CM3, DEG, MM, RPM
+
 RIGHT_ANGLE = math.pi / 2.0
 FOLLOWER_THETA_LIMIT = math.radians(89.9)
 """With cam followers the model holds for |θ| < 89.9°: the stroke r tan θ and MP(θ) ∝ sec⁴θ
@@ -117,34 +117,34 @@ PARAMETERS: dict[str, Parameter] = {
            description="input shaft speed"),
         _P("lambda", "dimensionless", "λ", "", 1.0, 1e-6, 1e6, changes_dal=True,
            description="geometric ratio l/r (swept at fixed r)"),
-        _P("l", "length", "l", "mm", 1e3, 1e-9, 1e3, changes_dal=True, description="arm length of the swing component"),
+        _P("l", "length", "l", "mm", 1.0 / MM, 1e-9, 1e3, changes_dal=True, description="arm length of the swing component"),
         _P("k", "stiffness", "k", "N·m/rad", 1.0, 0.0, 1e9, description="bias spring on theta"),
-        _P("theta_bar", "angle", "θ̄", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+        _P("theta_bar", "angle", "θ̄", "deg", 1.0 / DEG, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
            default_span="theta_bar", description="neutral angle of the bias spring"),
         _P("rho", "inertia", "ρ", "kg·m²", 1.0, 0.0, 1e6, changes_dal=True,
            description="plate inertia scale, J = rho diag(1, 1, 2)"),
         _P("mG", "mass", "m_G", "kg", 1.0, 1e-9, 1e6, changes_dal=True, description="mass of the swing component"),
-        _P("r", "length", "r", "mm", 1e3, 1e-6, 100.0, changes_dal=True,
+        _P("r", "length", "r", "mm", 1.0 / MM, 1e-6, 100.0, changes_dal=True,
            description="radius of the cam-follower circle (swept at fixed l)"),
         _P("moment", "moment", "M", "N·m", 1.0, -1e9, 1e9, default_span="symmetric",
            description="constant external moment on theta"),
         _P("mP", "mass", "m_P", "kg", 1.0, 0.0, 1e4, needs="followers", description="mass of one cam follower"),
         _P("c", "damping", "c", "N·m·s/rad", 1.0, 0.0, 1e9, sweepable=False, description="linear damping on theta"),
-        _P("bore", "length", "d", "mm", 1e3, 1e-6, 10.0, needs="followers", sweepable=False, varies=False,
+        _P("bore", "length", "d", "mm", 1.0 / MM, 1e-6, 10.0, needs="followers", sweepable=False, varies=False,
            description="piston bore, for stroke and displacement"),
         _P("restitution", "dimensionless", "e", "", 1.0, 0.0, 1.0, sweepable=False, varies=False,
            description="coefficient of restitution of the stroke stops"),
-        _P("theta", "angle", "θ", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+        _P("theta", "angle", "θ", "deg", 1.0 / DEG, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
            sweepable=False, varies=False, description="swash angle"),
-        _P("crankcase", "pressure", "Pc", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("crankcase", "pressure", "Pc", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="crankcase pressure behind the pistons (absolute)"),
-        _P("suction", "pressure", "Ps", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("suction", "pressure", "Ps", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="suction pressure (absolute)"),
-        _P("discharge", "pressure", "Pd", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("discharge", "pressure", "Pd", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="discharge pressure (absolute)"),
         _P("kappa", "dimensionless", "κ", "", 1.0, 1.0, 1.67, needs="gas",
            description="polytropic exponent of compression and re-expansion (1 isothermal)"),
-        _P("clearance", "volume", "V0", "cm³", 1e6, 0.0, 1e-2, lo_open=True, needs="gas",
+        _P("clearance", "volume", "V0", "cm³", 1.0 / CM3, 0.0, 1e-2, lo_open=True, needs="gas",
            description="clearance (dead) volume of one cylinder at top dead centre"),
         _P("evaporating", "temperature", "T_evap", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
            sweepable=False, varies=False, description="evaporating temperature (sets the suction pressure)"),

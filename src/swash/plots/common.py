@@ -9,7 +9,9 @@ import math
 
 import numpy as np
 
+from ..model.gas_cycle import displacement
 from ..model.parameters import PARAMETERS
+from ..model.units import CM3
 
 PRACTICAL_RANGE_DEG = (0.0, 30.0)
 """The swash angles used in practice, 0 to about π/6 (paper sec. 4.3)."""
@@ -46,7 +48,7 @@ def symbol(name: str) -> str:
 
 def displacement_cc(theta, n: int, bore: float, r: float):
     """Displacement per revolution n π d²/4 · 2 r tan θ, in cm³ (docs/model.md#displacement)."""
-    return n * math.pi * bore**2 / 4.0 * 2.0 * r * np.tan(theta) * 1e6
+    return displacement(theta, n, bore, r) / CM3
 
 
 def add_displacement_axis(ax, design, theta_top_deg: float) -> None:

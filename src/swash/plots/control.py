@@ -8,12 +8,11 @@ import math
 import numpy as np
 
 from ..analyses.control import ControlResult
-from ..model.parameters import RPM
+from ..model.gas_cycle import displacement
+from ..model.units import BAR, CM3, KW, RPM
 from .common import figure as new_figure
 from .common import plain
 
-BAR = 1e5
-CC = 1e6
 REACH = 0.35
 """Ps or Pd is drawn inside the axes when it lies within this fraction of the curves' Pc span
 of them; farther away an arrow at the edge names it (so that the curves keep the width)."""
@@ -56,12 +55,12 @@ def figure(result: ControlResult):
     cmap = colormaps["viridis"]
     colors = [cmap(0.85 * i / max(len(curves) - 1, 1)) for i in range(len(curves))]
     for curve, color in zip(curves, colors):
-        pc, vol = curve.crankcase / BAR, curve.displacement * CC
+        pc, vol = curve.crankcase / BAR, curve.displacement / CM3
         for x, y, stable in _segments(pc, vol, curve.stable):
             ax.plot(x, y, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.3)
     boundary, fail = result.boundary, result.failure
     if boundary is not None:
-        ax.plot(boundary.crankcase / BAR, boundary.displacement * CC, color="tab:red", linewidth=1.0, alpha=0.8,
+        ax.plot(boundary.crankcase / BAR, boundary.displacement / CM3, color="tab:red", linewidth=1.0, alpha=0.8,
                 zorder=4)
         ax.plot([fail.crankcase / BAR], [_cc(fail.theta, d)], marker="X", color="tab:red", markersize=9,
                 linestyle="none", zorder=6)
@@ -82,12 +81,12 @@ def figure(result: ControlResult):
     ax.set_title("crankcase pressure that holds each stroke", fontsize=10)
 
     torque = curves[0].torque if curves else np.empty(0)
-    vol0 = curves[0].displacement * CC if curves else np.empty(0)
+    vol0 = curves[0].displacement / CM3 if curves else np.empty(0)
     ax_t.plot(vol0, torque, color="k", linewidth=1.6)
     ax_t.set_ylabel("mean shaft torque [N·m]")
     ax_t.set_title("torque: the same at every speed (ideal cycle)", fontsize=9)
     for curve, color in zip(curves, colors):
-        ax_p.plot(curve.displacement * CC, curve.power / 1e3, color=color, linewidth=1.6)
+        ax_p.plot(curve.displacement / CM3, curve.power / KW, color=color, linewidth=1.6)
     ax_p.set_ylabel("indicated power [kW]")
     ax_p.set_xlabel("displacement [cm³/rev]")
     for a in (ax_t, ax_p):
@@ -125,7 +124,8 @@ def figure(result: ControlResult):
 
 
 def _cc(theta, d) -> float:
-    return float(d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(theta) * CC)
+    """The displacement at θ in cm³/rev."""
+    return float(displacement(theta, d.n, d.bore, d.r) / CM3)
 
 
 def _angle_axis(ax, d) -> None:

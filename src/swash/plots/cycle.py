@@ -7,12 +7,10 @@ import math
 import numpy as np
 
 from ..analyses.cycle import CycleResult
-from ..model.parameters import RPM
+from ..model.units import BAR, CM3, KW, RPM
 from .common import figure as new_figure
 from .common import plain
 
-BAR = 1e5
-CC = 1e-6
 SOURCES = {"option": "--crankcase", "spec": "spec", "balance": "balance P*"}
 
 
@@ -26,7 +24,7 @@ def _title(result: CycleResult, title: str) -> str:
 
 def _pv_loop(ax, result: CycleResult) -> None:
     d = result.design
-    V, p = result.volume / CC, result.pressure / BAR
+    V, p = result.volume / CM3, result.pressure / BAR
     still = float(V.max() - V.min()) <= 1e-9 * float(V.max())  # zero stroke: one point
     ax.plot(V, p, color="tab:blue", linewidth=1.8, marker="o" if still else None, markevery=[0] if still else None,
             label="cylinder 1")
@@ -35,7 +33,7 @@ def _pv_loop(ax, result: CycleResult) -> None:
         ax.annotate(f"{name} = {value / BAR:.4g} bar", (0.6, value / BAR), xycoords=("axes fraction", "data"),
                     xytext=(0, 3 if above else -3), textcoords="offset points", ha="center",
                     va="bottom" if above else "top", fontsize=8, color=color)
-    lo, hi = float(d.clearance) / CC, result.volume_bdc / CC
+    lo, hi = float(d.clearance) / CM3, result.volume_bdc / CM3
     if hi > lo * (1.0 + 1e-9):
         for at, word, side in ((lo, "TDC", "left"), (hi, "BDC", "right")):
             ax.axvline(at, color="0.6", linewidth=0.8)
@@ -48,7 +46,7 @@ def _pv_loop(ax, result: CycleResult) -> None:
         g = cycle_of(d)
         for phi, word, marker in ((result.suction_opens, "suction opens", "v"),
                                   (result.discharge_opens, "discharge opens", "^")):
-            Vk = float(gm.cylinder_volume(phi, result.theta, g)) / CC
+            Vk = float(gm.cylinder_volume(phi, result.theta, g)) / CM3
             pk = float(gm.cylinder_pressure(phi, result.theta, g)) / BAR
             ax.plot([Vk], [pk], marker=marker, color="k", markersize=6, linestyle="none", label=word)
     else:
@@ -98,7 +96,7 @@ def figure(result: CycleResult, title: str | None = None):
                      "shaft torque T", "tab:orange")
     torque.set_ylabel("T [N·m]")
     torque.set_xlabel("shaft angle φ [deg] (cylinder 1 at TDC at 270°)")
-    power = result.indicated_power / 1e3
+    power = result.indicated_power / KW
     torque.set_title(f"torque the shaft supplies: indicated power {power:.4g} kW at {result.omega / RPM:.5g} rpm",
                      fontsize=9)
     fig.suptitle(_title(result, title or result.source.title), fontsize=10)

@@ -8,11 +8,10 @@ import math
 import numpy as np
 
 from ..analyses.periodic import PeriodicResult
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .common import figure as new_figure
 from .common import plain
 
-BAR = 1e5
 SPECIAL_WORDS = {"fold": "fold", "period_doubling": "period doubling", "neimark_sacker": "Neimark-Sacker"}
 SPECIAL_COLORS = {"fold": "tab:red", "period_doubling": "tab:purple", "neimark_sacker": "tab:orange"}
 

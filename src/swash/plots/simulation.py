@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..model.parameters import RPM
+from ..model.units import RPM
 from .common import figure, plain
 
 MAX_LINES = 40

@@ -17,21 +17,21 @@ from dataclasses import dataclass, field
 
 from markupsafe import Markup, escape
 
-from ..model.parameters import RPM
+from ..model.units import BAR, CM3, DEG, KW, MM, PERCENT, RPM
 
 DPI = 100
 """Figures are embedded as PNG at this resolution (the figure sizes of the commands, in inches)."""
 
 UNITS = {
     "": 1.0,
-    "deg": 180.0 / math.pi,
+    "deg": 1.0 / DEG,
     "rpm": 1.0 / RPM,
-    "bar": 1e-5,
-    "cm3": 1e6,
-    "mm": 1e3,
-    "kW": 1e-3,
-    "%": 100.0,
-    "deg/bar": 180.0 / math.pi * 1e5,
+    "bar": 1.0 / BAR,
+    "cm3": 1.0 / CM3,
+    "mm": 1.0 / MM,
+    "kW": 1.0 / KW,
+    "%": 1.0 / PERCENT,
+    "deg/bar": BAR / DEG,
 }
 """How a number in SI is shown: the factor from SI to the unit of the page (`data-unit`)."""
 

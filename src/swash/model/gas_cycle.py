@@ -1,0 +1,223 @@
+"""The ideal cycle of one cylinder, each formula written once (the model notes, gas section).
+
+Every gas path takes its pieces from here: P* and the averaged moment (``gas``), the load of all
+cylinders over a revolution and its harmonics and extrema (``gas_ripple``), and the plain-float
+forcing of the ODE right-hand sides (``gas_ripple.ScalarLoad``).
+
+Conventions as in ``gas``: x = ψ + π/2 is the angle past TDC, u = 1 + sin ψ = 2 sin²(x/2) and
+V = V0 + Δ u with Δ = a r tanθ; 0 ≤ θ < π/2, SI units, absolute pressures.
+
+- :func:`constants`: the design's constants, among them V4 − V0 = V0 expm1(ln(Pd/Ps)/κ) and
+  ρ = V0/V4 (one definition for arrays and, :func:`scalar_constants`, for plain floats).
+- :func:`stroke`: what depends on θ alone: Δ, V1 = V0 + 2Δ, whether gas flows (u_s = (V4 − V0)/Δ
+  < 2) and the valve events x_s, x_d of :func:`opening_angles`.
+- :func:`polytrope`, :func:`pressure`, :func:`pressure_slope`: on a polytrope p = p_ref (V_ref/V)^κ,
+  with (p_ref, V_ref) = (Pd, V0) while the volume grows (re-expansion) and, while it shrinks
+  (compression), (Ps, V1) with flow or (Pd, V0) without; the valves clip p to [Ps, Pd].
+  ∂p/∂θ at fixed x is κ p Δ' (rate − u/V), with rate = (dV_ref/dθ)/(V_ref Δ') = 2/V1 on the
+  compression with flow and 0 otherwise. ``gas_ripple._scalar_sums`` writes the same pressure and
+  slope in plain floats, with the valve events as volumes, for the ODE right-hand sides
+  (tests/test_gas_model.py holds the two forms to 1e-15).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class GasCycle:
+    """The ideal compressor cycle of one design's cylinders (all absolute pressures, SI).
+
+    ``n`` pistons (n ≥ 3) of bore d on a pitch circle of radius r, clearance (dead)
+    volume V0 > 0 per cylinder at TDC, polytropic exponent 1 ≤ κ ≤ 1.67 (κ = 1 is the
+    isothermal cycle, handled exactly), suction Ps > 0 and discharge Pd ≥ Ps.
+    Any field may be an array: designs broadcast against each other and against θ.
+    """
+
+    n: int | ArrayLike
+    bore: float | ArrayLike
+    r: float | ArrayLike
+    clearance: float | ArrayLike
+    kappa: float | ArrayLike
+    suction: float | ArrayLike
+    discharge: float | ArrayLike
+
+    @property
+    def area(self) -> Array:
+        """Piston area a = π d²/4."""
+        return piston_area(np.asarray(self.bore, dtype=float))
+
+    def values(self) -> tuple:
+        """The fields in the order of :data:`CYCLE_FIELDS`."""
+        return tuple(getattr(self, name) for name in CYCLE_FIELDS)
+
+    @property
+    def is_scalar(self) -> bool:
+        """True for one design (no field an array)."""
+        return all(is_scalar(v) for v in self.values())
+
+
+def is_scalar(value) -> bool:
+    """Whether ``value`` is one number (a Python or numpy scalar, or a 0-d array); plain floats and
+    ints are told apart without numpy (the dispatch of plain-float paths)."""
+    return isinstance(value, (float, int)) or np.ndim(value) == 0
+
+
+def piston_area(bore):
+    """a = π d²/4 (floats or arrays)."""
+    return math.pi * bore * bore / 4.0
+
+
+def piston_stroke(theta, r):
+    """s = 2 r tanθ: the piston's travel from TDC to BDC (eq. 4, docs/model.md#displacement)."""
+    return 2.0 * r * np.tan(theta)
+
+
+def displacement(theta, n, bore, r):
+    """n a s = n π d²/4 · 2 r tanθ: the volume the n pistons sweep per shaft revolution [m³]
+    (docs/model.md#displacement); any design with followers and a bore, gas or not."""
+    return n * piston_area(bore) * piston_stroke(theta, r)
+
+
+CYCLE_FIELDS = tuple(f.name for f in fields(GasCycle))
+"""The design fields a gas cycle is made of (also the names of the Design's fields)."""
+
+
+class Constants(NamedTuple):
+    """A design's constants of the cycle: arrays (:func:`constants`) or floats (:func:`scalar_constants`)."""
+
+    n: Array
+    ar: Array
+    """a r, the piston area times the pitch radius."""
+    V0: Array
+    kappa: Array
+    Ps: Array
+    Pd: Array
+    swept: Array
+    """V4 − V0: the volume the clearance gas re-expands by before suction opens."""
+    rho: Array
+    """V0/V4 = V2/V1 when gas flows."""
+
+
+def _derive(n, bore, r, V0, kappa, Ps, Pd, xp) -> Constants:
+    """The constants from the fields, with ``xp`` numpy (arrays) or math (floats); expm1 keeps
+    Pd ≈ Ps accurate."""
+    log_ratio = xp.log(Pd / Ps)
+    return Constants(n, piston_area(bore) * r, V0, kappa, Ps, Pd,
+                     V0 * xp.expm1(log_ratio / kappa), xp.exp(-log_ratio / kappa))
+
+
+def constants(gas: GasCycle) -> Constants:
+    """The design's constants as float arrays (designs broadcast)."""
+    return _derive(*(np.asarray(v, dtype=float) for v in gas.values()), xp=np)
+
+
+def scalar_constants(gas: GasCycle) -> Constants:
+    """The constants of one design as Python floats (for plain-float paths)."""
+    return _derive(*(float(v) for v in gas.values()), xp=math)
+
+
+def opening_angles(half, rho, sqrt, atan2):
+    """(x_s, x_d): the angles past TDC at which suction and discharge open, from half = u_s/2 < 1
+    (gas flows) and ρ. u_s = 1 + sin ψ_s = 2 sin²(x_s/2) and, measured from BDC, u_d = ρ (2 − u_s)
+    exactly, so x_s = 2 arcsin √half and x_d = π + 2 arccos √(ρ (1 − half)), each as an arctangent
+    that keeps full accuracy near its ends. ``sqrt``, ``atan2``: numpy's (arrays) or math's (floats)."""
+    gap = 1.0 - half  # (V1 − V4)/(V1 − V0) > 0 with flow
+    rho_gap = rho * gap  # ≤ 1: no negative square root below
+    return 2.0 * atan2(sqrt(half), sqrt(gap)), math.pi + 2.0 * atan2(sqrt(1.0 - rho_gap), sqrt(rho_gap))
+
+
+class Stroke(NamedTuple):
+    """What the cycle of one cylinder holds at swash angle θ (float arrays, broadcast).
+
+    ``half`` is u_s/2 (0 without flow); without flow no valve opens and by convention x_s = π
+    (BDC), x_d = 2π (TDC). (``p_ref``, ``V_ref``) is the compression's reference state and
+    ``rate`` its d ln V_ref/dθ over Δ' (module notes).
+    """
+
+    tan: Array
+    sec2: Array
+    delta: Array
+    """Δ = a r tanθ: V = V0 + Δ u."""
+    ddelta: Array
+    """Δ' = a r sec²θ."""
+    V1: Array
+    flows: NDArray[np.bool_]
+    half: Array
+    x_s: Array
+    x_d: Array
+    p_ref: Array
+    V_ref: Array
+    rate: Array
+
+
+def stroke(theta: ArrayLike, c: Constants) -> Stroke:
+    """The valve events and the compression's reference state at θ, in closed form; gas flows
+    iff u_s = (V4 − V0)/Δ < 2 (with Pd = Ps at θ = 0 too: u_s = 0)."""
+    tan = np.tan(np.asarray(theta, dtype=float))
+    sec2 = 1.0 + tan * tan
+    delta = c.ar * tan
+    stroked = delta > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_s = np.where(stroked, c.swept / np.where(stroked, delta, 1.0), np.where(c.swept > 0.0, np.inf, 0.0))
+    flows = u_s < 2.0
+    half = np.where(flows, u_s / 2.0, 0.0)
+    x_s, x_d = opening_angles(half, c.rho, np.sqrt, np.arctan2)
+    V1 = c.V0 + 2.0 * delta
+    return Stroke(tan, sec2, delta, c.ar * sec2, V1, flows, half, np.where(flows, x_s, np.pi),
+                  np.where(flows, x_d, TWO_PI), np.where(flows, c.Ps, c.Pd), np.where(flows, V1, c.V0),
+                  np.where(flows, 2.0 / V1, 0.0))
+
+
+def scalar_flows(delta: float, swept: float) -> bool:
+    """The flow test of :func:`stroke` in plain floats: u_s = swept/Δ < 2 (at Δ = 0: swept = 0)."""
+    return swept / delta < 2.0 if delta > 0.0 else swept == 0.0
+
+
+def polytropic(V, p_ref, V_ref, kappa):
+    """p_ref (V_ref/V)^κ: the pressure on a polytrope through (p_ref, V_ref) (floats or arrays)."""
+    return p_ref * (V_ref / V) ** kappa
+
+
+def polytrope(u: Array, growing, c: Constants, st: Stroke) -> tuple[Array, Array, Array]:
+    """(V, p_poly, rate) at u = 1 + sin ψ: the volume, the pressure on the phase's polytrope (Pd (V0/V)^κ
+    while the volume grows, p_ref (V_ref/V)^κ while it shrinks) and its ``rate`` (module notes).
+    ``growing``: a mask, or a bool for a whole piece of one phase."""
+    V = c.V0 + st.delta * u
+    if isinstance(growing, bool):
+        p_ref, V_ref, rate = (c.Pd, c.V0, 0.0) if growing else (st.p_ref, st.V_ref, st.rate)
+    else:
+        p_ref, V_ref = np.where(growing, c.Pd, st.p_ref), np.where(growing, c.V0, st.V_ref)
+        rate = np.where(growing, 0.0, st.rate)
+    return V, polytropic(V, p_ref, V_ref, c.kappa), rate
+
+
+def pressure(p_poly: Array, c: Constants) -> Array:
+    """p = clip(p_poly, Ps, Pd): both polytropes lie on the right side of their valve pressure, so
+    the valves are the clip."""
+    return np.clip(p_poly, c.Ps, c.Pd)
+
+
+def pressure_slope(p: Array, u: Array, V: Array, rate, kappa, ddelta) -> Array:
+    """∂p/∂θ at fixed x on a polytrope, κ p Δ' (rate − u/V) (module notes), for arrays u, V of the
+    full shape (formed in place: one temporary instead of three)."""
+    slope = u / V
+    np.subtract(rate, slope, out=slope)
+    slope *= p
+    slope *= kappa * ddelta
+    return slope
+
+
+def travel(x: Array) -> Array:
+    """u = 1 + sin ψ = 2 sin²(x/2) at x = ψ + π/2 (the piston's travel above TDC over r tanθ),
+    accurate near TDC."""
+    return 2.0 * np.sin(x / 2.0) ** 2
