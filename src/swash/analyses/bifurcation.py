@@ -14,7 +14,7 @@ import numpy as np
 
 from ..model import Design, EquilibriumProblem
 from ..numerics.continuation import Window, trace_all
-from .results import Branch, SpecialPoint, Source, Table
+from .results import Branch, Source, SpecialPoint, Table
 
 
 @dataclass(frozen=True)

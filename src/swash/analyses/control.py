@@ -47,6 +47,7 @@ from ..model.coefficients import inertia_terms
 from ..model.gas import balance_pressure, displacement, mean_torque, no_flow_angle
 from ..model.gas_load import cycle_of
 from ..model.parameters import PARAMETERS
+from ..model.units import BAR, RPM
 from .envelope import Envelope
 from .results import Source, Table
 
@@ -165,6 +166,15 @@ class Failure:
     speed: float
     theta: float
     crankcase: float
+
+
+def failure_words(reason: str, speed: float, theta: float, crankcase: float, suction: float, discharge: float) -> str:
+    """Why a curve fails (one of :data:`REASONS`) at (ω, θ, Pc), in words and people's units."""
+    at = f"{speed / RPM:.6g} rpm (θ = {math.degrees(theta):.4g}°, Pc = {crankcase / BAR:.6g} bar)"
+    if reason == "fold":
+        return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
+    side = "above Pd" if crankcase >= discharge else "below Ps"
+    return f"unreachable at {at}: the needed Pc is {side} ({suction / BAR:.4g}-{discharge / BAR:.4g} bar)"
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ import numpy as np
 from ..model import Design
 from ..model import gas as gm
 from ..model import gas_ripple as gr
+from ..model.gas_cycle import piston_stroke
 from ..model.gas_load import cycle_of
 from ..numerics.roots import bracketed_roots
 from .results import Harmonic, Source, Table
@@ -128,7 +129,7 @@ class CycleResult:
             "indicated_power": self.indicated_power,
             "volumetric_efficiency": self.volumetric_efficiency,
             "displacement": self.displacement,
-            "stroke": 2.0 * d.r * math.tan(self.theta),
+            "stroke": float(piston_stroke(self.theta, d.r)),
             "flows": self.flows,
             "no_flow_angle": self.no_flow_angle,
             "suction_opens": self.suction_opens,

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import Design
+from ..model import Design, gas_cycle
 from ..model.parameters import FOLLOWER_THETA_LIMIT, RUN_TURNS_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
@@ -138,7 +138,7 @@ class Trajectory:
         d = self.design
         if d.bore is None or not d.has_followers:
             return None
-        return d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(self.theta)
+        return gas_cycle.displacement(self.theta, d.n, d.bore, d.r)
 
     def as_dict(self) -> dict:
         """The run's row of `swash simulate --json` (SI)."""

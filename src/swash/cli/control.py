@@ -64,12 +64,9 @@ def failure_text(r) -> str:
     f = r.failure
     if f is None:
         return "-"
-    at = f"{f.speed / RPM:.6g} rpm (θ = {math.degrees(f.theta):.4g}°, Pc = {f.crankcase / BAR:.6g} bar)"
-    if f.reason == "fold":
-        return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
-    d = r.design
-    side = "above Pd" if f.crankcase >= d.discharge else "below Ps"
-    return f"unreachable at {at}: the needed Pc is {side} ({d.suction / BAR:.4g}-{d.discharge / BAR:.4g} bar)"
+    from ..analyses.control import failure_words
+
+    return failure_words(f.reason, f.speed, f.theta, f.crankcase, r.design.suction, r.design.discharge)
 
 
 def show(r) -> None:

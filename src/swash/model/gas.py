@@ -265,12 +265,13 @@ def balance_pressure(theta: ArrayLike, gas: GasCycle, order: int = 1) -> Array:
     return _in_chunks(lambda th, g: _balance_pressure(th, g, order), theta, gas)
 
 
-def _balance_pressure_lean(theta: ArrayLike, c: Constants, order: int) -> Array:
+def _balance_pressure_lean(theta: ArrayLike, c: Constants, order: int, st: Stroke | None = None) -> Array:
     """P* and dP*/dθ (order ≤ 1) by the kernels of :mod:`swash.model.gas_cycle` and the graded
     Gauss rule of :func:`_cycle`, without jets: the hot path of simulations and checks, where a
-    few angles are asked for at a time (the jet form costs several times more there)."""
+    few angles are asked for at a time (the jet form costs several times more there). ``st``:
+    the stroke at θ, when the caller has it."""
     shape = np.broadcast_shapes(np.shape(theta), *(np.shape(v) for v in c[1:]))
-    st = stroke(theta, c)
+    st = stroke(theta, c) if st is None else st
     tau, w = _graded_rule()
     tau = tau.reshape((-1,) + (1,) * len(shape))
     length_c = st.x_d - np.pi
@@ -356,14 +357,14 @@ def gas_moment(theta: ArrayLike, gas: GasCycle, crankcase: ArrayLike, order: int
     """
     if order <= 1 and np.size(theta) <= CHUNK:  # the hot path: a few angles at a time
         c = constants(gas)
+        st = stroke(theta, c)
         nar = c.n * c.ar
-        t = np.tan(theta)
-        sec2 = 1.0 + t * t
-        ps = _balance_pressure_lean(theta, c, order)
+        ps = _balance_pressure_lean(theta, c, order, st)
         excess = ps[0] - np.asarray(crankcase, dtype=float)
         if order == 0:
-            return (nar * sec2 * excess)[None]
-        return np.stack(np.broadcast_arrays(nar * sec2 * excess, nar * (2.0 * t * sec2 * excess + sec2 * ps[1])))
+            return (nar * st.sec2 * excess)[None]
+        return np.stack(np.broadcast_arrays(nar * st.sec2 * excess,
+                                            nar * (2.0 * st.tan * st.sec2 * excess + st.sec2 * ps[1])))
     coefficient = -crankcase_slope(theta, gas, order)
     excess = balance_pressure(theta, gas, order)
     excess = np.concatenate([excess[:1] - np.asarray(crankcase, dtype=float), excess[1:]])

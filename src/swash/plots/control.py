@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..analyses.control import ControlResult
+from ..analyses.control import ControlResult, failure_words
 from ..model.gas_cycle import displacement
 from ..model.units import BAR, CM3, KW, RPM
 from .common import figure as new_figure
@@ -23,9 +23,8 @@ def verdict_text(result: ControlResult) -> str:
     speeds = f"{e.omega_min / RPM:.6g}-{e.omega_max / RPM:.6g} rpm"
     if f is None:
         return f"controllable over {speeds}"
-    why = "fold" if f.reason == "fold" else "unreachable Pc"
-    return (f"not controllable over {speeds}: {why} at {f.speed / RPM:.6g} rpm "
-            f"(θ = {math.degrees(f.theta):.4g}°, Pc = {f.crankcase / BAR:.4g} bar)")
+    d = result.design
+    return f"not controllable over {speeds}: {failure_words(f.reason, f.speed, f.theta, f.crankcase, d.suction, d.discharge)}"
 
 
 def _segments(x, y, stable):

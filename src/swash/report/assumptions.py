@@ -1,0 +1,65 @@
+"""What was assumed: the model notes a page rests on, the defaults chosen and the command lines."""
+
+from __future__ import annotations
+
+from markupsafe import Markup
+
+from .common import Inputs
+from .page import Grid, Section
+
+MODEL_NOTES = [
+    ("Reduced model (eq. 10)", "docs/model.md#reduced-model-eq-10",
+     "One degree of freedom, the swash angle θ, driven by the shaft speed ω(t) (hypotheses H1-H4 of the paper); "
+     "the plate spin is ψ' = −δ φ'."),
+    ("Eq. 10 correction", "docs/model.md#eq-10-correction",
+     "The follower terms of eq. 10 as re-derived from the Lagrangian (the printed equation is corrected)."),
+    ("Dimensionless arm length", "docs/model.md#dimensionless-arm-length-eqs-12-14",
+     "Λδ decides the stability of θ = 0 without spring and damping; Cδ, Kδ and ν scale eq. 11 to eq. 13."),
+    ("Envelope check", "docs/model.md#envelope-check",
+     "The operating equilibrium is the stable branch from rest at θ̄, followed up in speed through the closed form "
+     "of ω²; it fails at a fold, a loss of stability or on leaving the window."),
+    ("Bifurcation diagrams", "docs/model.md#bifurcation-diagrams",
+     "Every equilibrium in the window by pseudo-arclength continuation, stability from f'(θ*)."),
+    ("Time simulation", "docs/model.md#time-simulation",
+     "DOP853 with dense output (RODAS for stiff runs); stops, the 89.9° follower limit, the quasi-static track."),
+    ("Tolerance studies", "docs/model.md#tolerance-studies",
+     "Monte Carlo over the fields' spreads, each sample judged by the envelope check; Wilson interval."),
+    ("Model limits", "docs/model.md#model-limits",
+     "Rigid bodies, linear damping and spring, no friction in the joints; with followers |θ| < 89.9°."),
+    ("Gas forces", "docs/model.md#gas-forces",
+     "The ideal cycle: polytropic compression and re-expansion (κ), valves that open at Ps and Pd without loss, "
+     "no leakage, absolute pressures."),
+    ("Equilibria with gas", "docs/model.md#equilibria-with-gas",
+     "Equilibria, checks and run-ups use the cycle-averaged gas moment M_gas(θ; Pc)."),
+    ("The control curve", "docs/model.md#the-control-curve",
+     "Pc enters the averaged equilibrium linearly: the curve is explicit in θ; controllable when it falls strictly "
+     "and stays in [Ps, Pd] at every speed."),
+    ("The cycle forcing in time", "docs/model.md#the-cycle-forcing-in-time",
+     "The instantaneous moment of every cylinder through the revolution, with kinks at the dead centres and the "
+     "valve openings."),
+    ("Periodic orbits and Floquet stability", "docs/model.md#periodic-orbits-and-floquet-stability",
+     "The ripple is the T = 2π/(nω)-periodic orbit under the pulses, by shooting (Newton on the map over one "
+     "period, the monodromy matrix beside it); stable when every Floquet multiplier has |μ| < 1."),
+]
+"""The sections of the model notes a report rests on: (title, where, what it says in one line)."""
+GAS_NOTES = {"Gas forces", "Equilibria with gas", "The control curve", "The cycle forcing in time",
+             "Periodic orbits and Floquet stability"}
+
+
+def assumptions_section(inputs: Inputs) -> Section:
+    s = Section("assumptions", "What was assumed",
+                Markup("The model, its limits, the defaults this report chose, and the command lines that reproduce "
+                       "every number and figure (each prints the numbers of this page with <code>--json</code>)."))
+    notes = Grid("The model notes behind this page (docs/model.md in the swash source tree)",
+                 ["section", "where", "in short"], left=3, id="model-notes")
+    for title, where, text in MODEL_NOTES:
+        if title in GAS_NOTES and not inputs.has_gas:
+            continue
+        notes.rows.append([title, Markup("<code>{}</code>").format(where), text])
+    s.blocks.append(notes)
+    choices = Grid("Defaults and choices", ["what", "used"], left=2, id="choices")
+    for what, how in inputs.choices:
+        choices.rows.append([what, how])
+    s.blocks.append(choices)
+    s.commands = list(inputs.commands.values())
+    return s
