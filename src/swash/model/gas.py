@@ -6,9 +6,10 @@ fixed and V = V0 + a r tanθ (1 + sin ψ). Internally x = ψ + π/2 (angle past 
 0 ≤ θ < π/2 only; inputs are assumed valid (validation happens elsewhere). SI units,
 absolute pressures. Every function broadcasts over θ and the fields of :class:`GasCycle`.
 
-API (this module; the ripple over a revolution is in ``gas_ripple``):
+API (this module, on the kernel of ``gas_cycle``: the cycle of one cylinder, its constants,
+valve events and pressure, each written once; the ripple over a revolution is in ``gas_ripple``):
 
-- ``GasCycle(n, bore, r, clearance, kappa, suction, discharge)``, ``.area``
+- ``GasCycle(n, bore, r, clearance, kappa, suction, discharge)``, ``.area`` (from ``gas_cycle``)
 - ``cylinder_volume(psi, theta, gas)``, ``displacement(theta, gas)``
 - ``valve_events(theta, gas) -> ValveEvents``, ``no_flow_angle(gas)``
 - ``cylinder_pressure(psi, theta, gas)``
