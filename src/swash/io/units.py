@@ -24,7 +24,7 @@ import re
 
 from ..errors import QuantityError
 from ..model.parameters import SI_UNITS
-from ..model.units import BAR, CM3, DEG, HZ, MM, MS, RPM
+from ..model.units import BAR, CM3, DEG, G_PER_S, HZ, MM, MM2, MS, RPM, UM, UPA_S
 
 PINT_UNITS = {
     "mass": "kg",
@@ -40,6 +40,12 @@ PINT_UNITS = {
     "pressure": "Pa",
     "volume": "m**3",
     "temperature": "K",
+    "area": "m**2",
+    "viscosity": "Pa * s",
+    "gas_constant": "J / (kg * K)",
+    "current": "A",
+    "mass_flow": "kg / s",
+    "pressure_per_current": "Pa / A",
 }
 """The SI unit of each dimension in pint's spelling."""
 RADIAN_POWER = {"angle": 1, "angular_speed": 1, "stiffness": -1, "damping": -1}
@@ -118,7 +124,7 @@ def _to_si(value: object, dimension: str) -> float:
 
 
 FAST_UNITS = {
-    "length": {"m": 1.0, "mm": MM, "cm": 1e-2, "um": 1e-6},
+    "length": {"m": 1.0, "mm": MM, "cm": 1e-2, "um": UM},
     "mass": {"kg": 1.0, "g": 1e-3},
     "inertia": {"kg*m**2": 1.0, "g*cm**2": 1e-7, "kg*mm**2": 1e-6},
     "angle": {"rad": 1.0, "deg": DEG, "°": DEG},
@@ -130,6 +136,12 @@ FAST_UNITS = {
     "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": BAR, "mbar": 1e2},
     "volume": {"m**3": 1.0, "cm**3": CM3, "cc": CM3, "mm**3": 1e-9},
     "temperature": {"K": 1.0},
+    "area": {"m**2": 1.0, "cm**2": 1e-4, "mm**2": MM2},
+    "viscosity": {"Pa*s": 1.0, "mPa*s": 1e-3, "uPa*s": UPA_S},
+    "gas_constant": {"J/(kg*K)": 1.0, "J/kg/K": 1.0},
+    "current": {"A": 1.0, "mA": 1e-3},
+    "mass_flow": {"kg/s": 1.0, "g/s": G_PER_S, "kg/h": 1.0 / 3600.0},
+    "pressure_per_current": {"Pa/A": 1.0, "kPa/A": 1e3, "bar/A": BAR, "mbar/A": 1e2},
 }
 """The most common units, read without pint (whose import and registry cost about 0.4 s of a
 start): the factor to SI of each, as pint has it (a test compares every one with pint)."""

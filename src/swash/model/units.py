@@ -20,11 +20,19 @@ BAR = 1e5
 """1 bar in Pa."""
 MM = 1e-3
 """1 mm in m."""
+UM = 1e-6
+"""1 µm in m."""
+MM2 = 1e-6
+"""1 mm² in m²."""
 CM3 = 1e-6
 """1 cm³ in m³."""
 KW = 1e3
 """1 kW in W."""
 MS = 1e-3
 """1 ms in s."""
+G_PER_S = 1e-3
+"""1 g/s in kg/s."""
+UPA_S = 1e-6
+"""1 µPa·s in Pa·s."""
 PERCENT = 1e-2
 """1 % as a fraction."""

@@ -7,6 +7,7 @@ import math
 
 from markupsafe import Markup
 
+from ..io.spec_loop import REGISTRY_NAMES
 from ..model import follower_inertia_0, inertia_A, inertia_B, inertia_J3
 from ..model.gas_cycle import displacement, piston_stroke
 from ..model.parameters import PARAMETERS, SI_UNITS
@@ -35,6 +36,8 @@ def _parameter(path: tuple[str, ...]) -> str | None:
         return "theta"
     if path[0] == "sweep":
         return {"omega": "omega", "theta_range": "theta", "theta": "theta"}.get(key)
+    if path in REGISTRY_NAMES:
+        return REGISTRY_NAMES[path]
     return key if key in PARAMETERS else None
 
 
