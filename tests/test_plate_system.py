@@ -12,8 +12,9 @@ import math
 import numpy as np
 import pytest
 from scipy.optimize import brentq
-from support import table1
+from support import CONFIGS, table1
 
+from swash.io.spec_files import load_spec
 from swash.model.plate import ConstantSpeed, PlateSystem
 from swash.numerics.linear import linearize
 from swash.numerics.steady import trace_steady
@@ -64,3 +65,15 @@ def test_the_linear_model_of_the_plate():
     G = (A * math.cos(theta) - B) * math.sin(theta)
     np.testing.assert_allclose(lin.B, [[0.0, 0.0], [-2 * w * G / A, 1.0 / A]], rtol=1e-14, atol=1e-14)
     assert lin.inputs == ("omega", "moment")
+
+
+def test_the_crankcase_pressure_enters_the_linear_model_as_minus_n_a_r_sec2():
+    """With the averaged gas moment, ∂θ''/∂Pc = −n a r sec²θ / M2 (Pc enters M_gas linearly), M2 = A + 3 MP0 sec⁴θ."""
+    d = load_spec(CONFIGS / "compressor.toml").to_design()
+    theta = 0.3
+    lin = linearize(PlateSystem([d], speed=ConstantSpeed(1500 * RPM)), [theta, 0.0])
+    assert lin.inputs == ("omega", "moment", "crankcase")
+    A, MP0 = d.rho + d.mG * d.l**2, d.n * d.mP * d.r**2 / 2
+    m2 = A + 3 * MP0 / math.cos(theta) ** 4
+    nar = d.n * math.pi * d.bore**2 / 4 * d.r
+    np.testing.assert_allclose(lin.B[:, 2], [0.0, -nar / math.cos(theta) ** 2 / m2], rtol=1e-14, atol=0.0)

@@ -1,8 +1,9 @@
 """The ideal cycle of one cylinder, each formula written once (the model notes, gas section).
 
 Every gas path takes its pieces from here: P* and the averaged moment (``gas``), the load of all
-cylinders over a revolution and its harmonics and extrema (``gas_ripple``), and the plain-float
-forcing of the ODE right-hand sides (``gas_ripple.ScalarLoad``).
+cylinders over a revolution, its harmonics and φ-slopes (``gas_ripple``), and the plain-float
+forcing of the ODE right-hand sides (``gas_ripple.ScalarLoad``). The pistons' geometry is here
+too: :func:`piston_area`, :func:`piston_stroke` and :func:`displacement`, for any design with a bore.
 
 Conventions as in ``gas``: x = ψ + π/2 is the angle past TDC, u = 1 + sin ψ = 2 sin²(x/2) and
 V = V0 + Δ u with Δ = a r tanθ; 0 ≤ θ < π/2, SI units, absolute pressures.

@@ -153,16 +153,18 @@ def _scalar_sums(phi: float, theta: float, c: Constants, crankcase: float, turns
             if V0 < V < V4:
                 p = Pd * (V0 / V) ** kap
                 p_theta = kap * p * ddelta * (0.0 - u / V)
-            else:
-                p, p_theta = (Pd if V <= V0 else Ps), 0.0
+                theta_u += p_theta * u
+                theta_cos += p_theta * sin_x
+            else:  # at a valve pressure ∂p/∂θ = 0
+                p = Pd if V <= V0 else Ps
         elif V > V2 and (V < V1 or not flows):  # compression from the reference state until V2
             p = p_ref * (V_ref / V) ** kap
             p_theta = kap * p * ddelta * (rate - u / V)
+            theta_u += p_theta * u
+            theta_cos += p_theta * sin_x
         else:
-            p, p_theta = (Pd if V <= V2 else Ps), 0.0
+            p = Pd if V <= V2 else Ps
         excess = p - crankcase
-        theta_u += p_theta * u
-        theta_cos += p_theta * sin_x
         along_u += excess * u
         along_cos += excess * sin_x
     return _load(ar, tan, sec2, along_u, along_cos, theta_u, theta_cos)

@@ -24,6 +24,7 @@ import numpy as np
 from .coefficients import Coefficients
 from .design import Design
 from .equations import eq10
+from .gas import crankcase_slope
 from .gas_ripple import ScalarLoad, scalar_load
 
 TERMS = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
@@ -104,7 +105,7 @@ class PlateSystem:
         cols = [e.d_omega, 1.0 / m2]
         if self.coef.gas is not None:
             g = self._coef(idx).gas
-            cols.append(-g.n * np.pi * g.bore**2 / 4.0 * g.r / np.cos(y[:, 0]) ** 2 / m2)
+            cols.append(crankcase_slope(y[:, 0], g.cycle(), 0)[0] / m2)
         out = np.zeros((len(y), 2, len(cols)))
         out[:, 1, :] = np.stack(np.broadcast_arrays(*cols), axis=1)
         return out
