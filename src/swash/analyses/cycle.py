@@ -90,6 +90,8 @@ class CycleResult:
     moment: np.ndarray
     torque: np.ndarray
     source: Source = field(default_factory=Source)
+    notes: tuple[str, ...] = ()
+    """Notes on the inputs (a Pc outside [Ps, Pd], no flow at θ): computed all the same."""
 
     @property
     def moment_peak_to_peak(self) -> float:
@@ -148,6 +150,7 @@ class CycleResult:
             "torque_max_phi": self.torque_max_phi,
             "harmonics": [{"order": m.order, "moment": m.amplitude, "moment_phase": m.phase, "torque": t.amplitude,
                            "torque_phase": t.phase} for m, t in zip(self.moment_harmonics, self.torque_harmonics)],
+            "notes": list(self.notes),
         }
 
     def tables(self) -> dict[str, Table]:
