@@ -109,6 +109,7 @@ def test_the_error_falls_with_the_tolerance_across_the_valve_kinks(design):
     assert errors[0] - floor > 20 * (errors[1] + floor) and errors[1] - floor > 20 * (errors[2] + floor)
 
 
+@pytest.mark.slow
 def test_the_ripple_rides_around_the_averaged_equilibrium(design):
     (run,) = api.simulate(design, omega="3000rpm", t_end=0.4, theta0="15.3deg")
     tail = run.t >= run.run.ripple_from

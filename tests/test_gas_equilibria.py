@@ -180,6 +180,7 @@ def test_a_map_in_a_nonlinear_cycle_parameter_traces_folds(design):
     assert abs(static_moment(c.theta[i], w, d)) < 1e-8 and abs(stiffness(c.theta[i], w, d)) < 1e-5
 
 
+@pytest.mark.slow
 def test_tolerance_with_gas_agrees_with_a_loop_of_checks(design):
     from swash.analyses.tolerance.sampling import Plan, draw, sample_columns
     from swash.io import options
@@ -291,14 +292,16 @@ def test_the_bundled_compressor(design):
 
 def test_a_run_up_that_loses_its_branch_tracks_no_angle_outside_the_model(tmp_path):
     """At Pc = 4 bar the gas opens the plate past 89.9° on the way up: the quasi-static equilibrium the
-    summary follows is lost (reported), not chased by Newton out of the gas cycle's range."""
+    summary follows is lost (reported), not chased by Newton out of the gas cycle's range. A 2 s ramp
+    samples the speeds as a slow one does (501 samples either way) in a tenth of the steps, and is the
+    case an unbounded Newton fails on (an overflow in the cycle's polytrope)."""
     import warnings
 
     spec = tmp_path / "open.toml"
     spec.write_text((CONFIGS / "compressor.toml").read_text().replace('crankcase = "6.5 bar"', 'crankcase = "4 bar"'))
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
-        (run,) = api.simulate([load_spec(str(spec))], "600rpm:6000rpm", ramp_time="40s", theta0="35.42deg",
+        (run,) = api.simulate([load_spec(str(spec))], "600rpm:6000rpm", ramp_time="2s", theta0="35.42deg",
                               forcing="averaged", samples=501)
     assert run.summary.status == "model limit" and run.summary.tracked is None
     assert run.summary.branch_lost_speed is not None and run.summary.branch_lost_speed < 600 * math.pi / 30 * 10

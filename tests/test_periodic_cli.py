@@ -136,6 +136,7 @@ def test_a_bare_speed_is_refused_with_the_hint():
     assert "--omega: 3000 has no unit: write 3000rpm, or 3000rad/s" in result.stderr
 
 
+@pytest.mark.slow
 def test_sweep_json_csv_and_figure(swept):
     result, out = swept
     assert result.exit_code == 0, result.stderr
@@ -180,6 +181,7 @@ def test_no_orbit_exits_1_and_says_why(tmp_path):
     assert header == CSV_COLUMNS and rows.size == 0
 
 
+@pytest.mark.slow
 def test_crankcase_sweep_defaults_to_the_control_curve():
     (r,) = periodic(load_spec(str(COMPRESSOR)), omega="3000rpm", sweep="crankcase")
     from swash.api import control

@@ -6,6 +6,7 @@ import contextlib
 import io
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -99,6 +100,21 @@ EXPECTED = {
     "swash periodic configs/compressor.toml --sweep omega --out out/periodic-sweep": [
         r"STABLE .* stable at all \d{3} points; max \|μ\| = 0\.87", r"0\.8182 at 600 rpm",
         "file out/periodic-sweep/periodic.csv: omega,crankcase,theta_mean"],
+    "swash loop configs/compressor_loop.toml --omega 3000rpm --out out/loop": [
+        r"STABLE .* stable steady state at 13\.2448°", r"crankcase Pc .* 6\.80137 ", r"-0\.47129 .* τ = 2\.122 s",
+        r"-95\.41\+395\.57i", "file out/loop/loop.csv: theta,crankcase,suction,displacement,mean_torque,stable"],
+    "swash loop configs/compressor_loop.toml --sweep current:0A:1.2A --speeds 1500rpm,3000rpm,6000rpm "
+    "--out out/loop-sweep": [r"fold .* 6000 .* 0\.950434 A .* 29\.5507 .* 171\.057",
+                             "file out/loop-sweep/loop.csv: branch,omega,current,theta,crankcase"],
+    "swash loop configs/compressor_loop_orifice.toml --omega 3000rpm --step area:0.2mm^2:0.3mm^2 --t-end 60s "
+    "--out out/loop-step": [r"rise time 10-90 % .* 5\.557 ", r"settling time 2 % .* 9\.917 ", r"overshoot\s+│\s+0 │",
+                            r"steady at U1 θ / Pc .* 8\.61233 / 7\.50673",
+                            "file out/loop-step/loop.csv: t,theta,theta_dot,crankcase,suction,displacement"],
+    "swash loop configs/compressor_loop_suction.toml --omega 3000rpm --linearize --out out/loop-linear": [
+        r"swash angle θ .* 17\.1452", r"suction Ps .* 3\.1104", r"DC gain of the displacement 45\.00\d cm³/rev per A",
+        "file out/loop-linear/loop.csv: theta,crankcase"],
+    'swash loop configs/compressor_loop_hunting.toml --sweep omega:1000rpm:6000rpm --out out/loop-hunting || echo "the '
+    'loop hunts"': [r"hopf .* 2210\.65 rpm .* 14\.8282 .* 11\.39 Hz", "the loop hunts"],
     "swash bifurcate configs/compressor.toml --param crankcase --range 3bar:15bar --omega 8000rpm --theta 0deg:60deg "
     "--out out/pc": [r"fold .* 5\.73505 bar .* 23\.78", "file out/pc/branches.csv: branch,crankcase,theta,stable"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
@@ -110,19 +126,58 @@ def test_every_readme_example_says_what_it_must_print():
     assert set(SHELL_EXAMPLES) == set(EXPECTED)
 
 
+OR_ECHO = re.compile(r'^(swash [^<>|&;*$`\'"]*?)(?: \|\| echo "([^"]*)")?$')
+"""A plain `swash ...` line, maybe followed by `|| echo "..."`: run in this process (the shell's
+meaning kept: the echo prints when the command exits non-zero), which spares each example the
+start of an interpreter and the imports of scipy and matplotlib. Lines that need the shell
+(redirections, globs) run in bash."""
+
+
+def run_in_process(command: str, cwd: Path) -> tuple[int, str, str]:
+    from typer.testing import CliRunner
+
+    from swash.cli import make_app
+
+    line, echo = OR_ECHO.match(command).groups()
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        done = CliRunner().invoke(make_app(), shlex.split(line)[1:], env={"COLUMNS": "200"})
+    finally:
+        os.chdir(here)
+    if done.exception is not None and not isinstance(done.exception, SystemExit):
+        raise done.exception
+    stdout, code = done.stdout, done.exit_code
+    if echo is not None and code != 0:
+        stdout, code = stdout + echo + "\n", 0
+    return code, stdout, done.stderr
+
+
+def run_in_bash(command: str, cwd: Path) -> tuple[int, str, str]:
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="200")
+    done = subprocess.run(["bash", "-c", command], cwd=cwd, env=env, capture_output=True, text=True)
+    return done.returncode, done.stdout, done.stderr
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("command", SHELL_EXAMPLES)
 def test_readme_shell_example_runs(command, tmp_path):
     shutil.copytree(CONFIGS, tmp_path / "configs")
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="200")
-    done = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    assert "Traceback" not in done.stderr
+    code, stdout, stderr = (run_in_process if OR_ECHO.match(command) else run_in_bash)(command, tmp_path)
+    assert code == 0, stderr
+    assert "Traceback" not in stderr
     for expect in EXPECTED[command]:
         if expect.startswith("file "):
             name, _, text = expect[5:].partition(": ")
             assert text in (tmp_path / name).read_text(encoding="utf-8"), (name, text)
         else:
-            assert re.search(expect, done.stdout), (expect, done.stdout)
+            assert re.search(expect, stdout), (expect, stdout)
+
+
+def test_the_readme_runs_a_command_in_bash_as_in_this_process():
+    """The in-process route prints what the installed `swash` prints (one example both ways)."""
+    command = "swash dal configs/table1_delta0.toml --lambda 0.9:1.1:0.1 --json"
+    assert run_in_process(command, ROOT)[:2] == run_in_bash(command, ROOT)[:2]
 
 
 def test_readme_python_example_prints_what_it_says(monkeypatch):

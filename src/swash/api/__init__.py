@@ -25,11 +25,12 @@ from .convert import convert
 from .cycle import cycle
 from .dal import dal
 from .inputs import envelope
+from .loop import loop
 from .map import stability_map
 from .periodic import periodic
 from .report import report
 from .simulation import simulate
 from .tolerance import tolerance
 
-__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "periodic", "report",
+__all__ = ["bifurcate", "check", "control", "convert", "cycle", "dal", "envelope", "load_spec", "loop", "periodic", "report",
            "simulate", "stability_map", "tolerance"]
