@@ -54,6 +54,7 @@ mP, c, k = sp.symbols("m_P c k", nonnegative=True)
 delta, theta_bar, F, h, lam = sp.symbols("delta thetabar F_theta h lambda", real=True)
 # state symbols used once the time functions are replaced
 th, thd, thdd, w = sp.symbols("theta thetadot thetaddot omega", real=True)
+Ms, Mk = sp.symbols("M_s M_k", nonnegative=True)  # dry friction: only M_s enters the band's edges
 # plain-symbol stand-ins for the trigonometric functions of θ and φ (T_P reduction)
 sT, cT, sP, cP, phd = sp.symbols("sT cT sP cP phidot", real=True)
 alpha, ph_s = sp.symbols("alpha phi_s", real=True)
@@ -351,6 +352,7 @@ def derivation():
 # ---------------------------------------------------------------------------------------
 def random_design(rng, n=None, delta_value=None) -> Design:
     r_ = rng.uniform(0.01, 0.1)
+    friction = 0.0 if rng.random() < 0.3 else rng.uniform(0.0, 1.0)
     return Design(
         mG=rng.uniform(0.05, 2.0),
         rho=0.0 if rng.random() < 0.15 else rng.uniform(1e-6, 1e-3),
@@ -363,6 +365,8 @@ def random_design(rng, n=None, delta_value=None) -> Design:
         n=int(rng.choice(ALL_COUNTS)) if n is None else n,
         mP=0.0 if rng.random() < 0.15 else rng.uniform(0.005, 0.3),
         moment=rng.uniform(-2.0, 2.0),
+        friction_static=friction,
+        friction_kinetic=friction * rng.uniform(0.0, 1.0),
     )
 
 
@@ -593,14 +597,17 @@ PARAM_SYMBOLS = {
     "r": r,  # at fixed l
     "moment": F,
     "mP": mP,
+    "friction_static": Ms,
+    "friction_kinetic": Mk,
 }
-EQ_ARGS = (th, w, mG, rho, r, l, lam, delta, k, theta_bar, mP, F)
+EQ_ARGS = (th, w, mG, rho, r, l, lam, delta, k, theta_bar, mP, F, Ms, Mk)
 DERIVATIVES = ("f", "f_x", "f_xx", "f_p", "f_xp", "f_pp")
 
 
 @functools.lru_cache(maxsize=None)
-def equilibrium_functions(n: int, name: str):
-    static = derive()["eom"][n]["static"]
+def equilibrium_functions(n: int, name: str, edge: int = 0):
+    """The derivatives of f − σ M_s: an edge of the friction band (M_k plays no part at rest)."""
+    static = derive()["eom"][n]["static"] - edge * Ms
     p = PARAM_SYMBOLS[name]
     if name == "lambda":
         static = static.subs(l, lam * r)  # l = λ r, r held fixed
@@ -633,14 +640,15 @@ def test_equilibrium_form_matches_derivation(derivation, name):
         n_eff = d.n
         seen_n.add(n_eff)
         omega = float(rng.uniform(-400.0, 400.0))
-        problem = EquilibriumProblem.for_design(d, omega, name)
+        edge = (0, 1, -1)[i % 3]
+        problem = EquilibriumProblem.for_design(d, omega, name, edge)
         p = parameter_value(d, omega, name)
         expected_p = {"omega": omega, "lambda": d.l / d.r}.get(name, getattr(d, name, None))
         assert p == pytest.approx(expected_p, rel=1e-15)
         theta = rng.uniform(-1.2, 1.2, 30)
         vals = (omega, d.mG, d.rho, d.r, d.l, d.l / d.r, d.delta, d.k, d.theta_bar, d.mP,
-                d.moment)
-        funcs = equilibrium_functions(n_eff, name)
+                d.moment, d.friction_static, d.friction_kinetic)
+        funcs = equilibrium_functions(n_eff, name, edge)
         for key in DERIVATIVES:
             fn, scale_fn = funcs[key]
             sym = np.broadcast_to(np.asarray(fn(theta, *vals), dtype=float), theta.shape)
@@ -651,7 +659,8 @@ def test_equilibrium_form_matches_derivation(derivation, name):
             assert_close(code_scalar, sym[0], scale[0], 1e-9, f"{key} scalar, {name}, {d}")
         # f is the code's static moment as well
         assert_close(
-            problem.f(theta, p), static_moment(theta, omega, d), problem.scale(theta, p), 1e-12,
+            problem.f(theta, p), static_moment(theta, omega, d) - edge * d.friction_static,
+            problem.scale(theta, p) + d.friction_static, 1e-12,
             f"f vs static_moment, {name}, {d}",
         )
     assert len(seen_n) >= 3
