@@ -43,10 +43,11 @@ from ..model.coefficients import inertia_terms
 from ..model.gas_load import cycle_of
 from ..model.parameters import FOLLOWER_THETA_LIMIT
 from ..model.plate import ConstantSpeed, PlateSystem
+from ..model.units import BAR, RPM
 from ..numerics.periodic import (
     OrbitBranch, PeriodicOrbit, PeriodicProblem, periodic_orbit, stability_verdict, trace_orbits,
 )
-from .results import Source, Table
+from .results import Harmonic, Source, Table
 from .shooting_cost import ORBIT_STEPS, PERIODS_PER_POINT, SWEEP_STEPS, shooting_cost
 
 PARAMS = ("omega", "crankcase")
@@ -137,18 +138,6 @@ def natural_frequency(d: Design, omega: float, theta: float) -> float:
 
 
 # -- the orbit's figures ---------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Harmonic:
-    """A cos(kφ + phase) of shaft order k, with φ = ω t (amplitude ≥ 0 in the quantity's unit)."""
-
-    order: int
-    amplitude: float
-    phase: float
-
-    def as_dict(self) -> dict:
-        return {"order": self.order, "amplitude": self.amplitude, "phase": self.phase}
-
 
 @dataclass(frozen=True)
 class OrbitPoint:
@@ -485,7 +474,7 @@ def _start(d: Design, omega: float, near: float | None) -> tuple[float | None, l
 
 
 def _no_equilibrium(d: Design, omega: float, crankcase: float) -> str:
-    return (f"no stable averaged equilibrium at {omega * 30 / math.pi:.6g} rpm and Pc = {crankcase / 1e5:.6g} bar: "
+    return (f"no stable averaged equilibrium at {omega / RPM:.6g} rpm and Pc = {crankcase / BAR:.6g} bar: "
             "the plate holds no stroke there (it runs onto a stroke limit), so there is no ripple about one")
 
 
@@ -661,7 +650,7 @@ def _sweep_cost(d: Design, at, span, start: float, points: int) -> str | None:
 
 def _sweep_message(branch: OrbitBranch, param: str) -> str:
     def shown(p):
-        return f"{p * 30 / math.pi:.6g} rpm" if param == "omega" else f"{p / 1e5:.6g} bar"
+        return f"{p / RPM:.6g} rpm" if param == "omega" else f"{p / BAR:.6g} bar"
 
     if branch.status == 0:
         return f"reached {shown(float(branch.param[-1]))}"

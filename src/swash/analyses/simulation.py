@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..model import Design
+from ..model import Design, gas_cycle
 from ..model.parameters import FOLLOWER_THETA_LIMIT, RUN_TURNS_LIMIT
 from .equilibria import SETTLING_BAND, EquilibriumCache, default_t_end
 from .results import Source, Table
@@ -112,8 +112,17 @@ class Trajectory:
     run: Run | None = None
     source: Source = field(default_factory=Source)
     integrator: str = "dop853"
+    holds: list = field(default_factory=list)
+    """(t_start, t_end, θ) where dry friction held the plate (its [friction] table)."""
+    reversals: list = field(default_factory=list)
+    """(t, θ) where θ' passed through 0 without the plate sticking (dry friction)."""
     theta0_source: str = "given"
     """Where θ(0) came from: given, the operating branch's equilibrium at ω(0), or θ̄."""
+
+    @property
+    def stuck_time(self) -> float:
+        """How long dry friction held the plate in all [s]."""
+        return float(sum(b - a for a, b, _ in self.holds))
 
     @property
     def gas_load(self):
@@ -151,7 +160,7 @@ class Trajectory:
         d = self.design
         if d.bore is None or not d.has_followers:
             return None
-        return d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(self.theta)
+        return gas_cycle.displacement(self.theta, d.n, d.bore, d.r)
 
     def as_dict(self) -> dict:
         """The run's row of `swash simulate --json` (SI)."""
@@ -186,6 +195,9 @@ class Trajectory:
             "impacts": [{"t": i.t, "theta": i.q, "theta_dot_before": i.q_dot_before, "theta_dot_after": i.q_dot_after,
                          "stop": i.stop} for i in self.impacts],
             "sticking": [[a, b] for a, b in self.sticking],
+            "friction_holds": [{"t_start": a, "t_end": b, "theta": q} for a, b, q in self.holds],
+            "stuck_time": self.stuck_time if self.design.has_friction else None,
+            "reversals": len(self.reversals) if self.design.has_friction else None,
         }
 
 
@@ -306,6 +318,12 @@ def simulate(
     sticking_of: dict[int, list] = {}
     for j, a, b in res.sticking:
         sticking_of.setdefault(j, []).append((a, b))
+    holds_of: dict[int, list] = {}
+    for j, a, b, q in res.holds:
+        holds_of.setdefault(j, []).append((a, b, q))
+    reversals_of: dict[int, list] = {}
+    for j, a, q in res.reversals:
+        reversals_of.setdefault(j, []).append((a, q))
     out = []
     for r, (key, th0) in enumerate(runs):
         d = designs[key]
@@ -325,7 +343,7 @@ def simulate(
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
         traj = Trajectory(d, th0, theta_dot0, t, theta, theta_dot, omega[:n], summary, impacts,
                           sticking_of.get(r, []), stop, batch, sources[key] if sources else Source(),
-                          "rodas" if stiff[r] else "dop853",
+                          "rodas" if stiff[r] else "dop853", holds_of.get(r, []), reversals_of.get(r, []),
                           theta0_sources[key] if theta0_sources else ("given" if theta0 is not None else "θ̄"))
         _overshoot(traj)
         out.append(traj)

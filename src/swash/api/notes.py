@@ -15,9 +15,8 @@ from dataclasses import replace
 
 from ..errors import SwashNote
 from ..model import Design
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 
-BAR = 1e5
 SLACK = 1e-12
 """Relative slack of a bound, so that a value the spec itself gives is inside it."""
 

@@ -18,7 +18,7 @@ from dataclasses import replace
 from ..errors import InputError
 from ..io.options import did_you_mean
 from ..model import Design
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .inputs import (
     about, envelope, gas_design, listed, operating_of, operating_speed, pressure, source_of, span, speed, stops_of,
     value,
@@ -34,6 +34,9 @@ __all__ = ["periodic"]
 NEEDS_GAS = ("`swash periodic` needs a [gas] table (suction and discharge pressures, kappa, clearance) and a piston "
              "`bore` in [followers]: the orbit is driven by the gas pulses of the cylinders; this spec has no [gas] "
              "table")
+WITH_FRICTION = ("`swash periodic` does not take dry friction yet ([friction] static > 0): a periodic orbit reverses "
+                 "θ' twice a period, where the friction moment jumps or the plate sticks, and the Floquet multipliers "
+                 "of such an orbit need the non-smooth theory (saltation); `swash simulate` integrates the stick-slip")
 SWEEP_FORM = "--sweep must be PARAM or PARAM:LO:HI with PARAM omega or crankcase (e.g. omega:600rpm:6000rpm)"
 DIMENSIONS = {"omega": "angular_speed", "crankcase": "pressure"}
 
@@ -64,7 +67,7 @@ def _sweep_option(text) -> tuple[str, tuple[float, float] | None] | None:
 
 def _checked(name: str, ends: tuple[float, float], where: str) -> tuple[float, float]:
     lo, hi = ends
-    shown = (lambda v: f"{v / RPM:.6g} rpm") if name == "omega" else (lambda v: f"{v / 1e5:.6g} bar")
+    shown = (lambda v: f"{v / RPM:.6g} rpm") if name == "omega" else (lambda v: f"{v / BAR:.6g} bar")
     if not (math.isfinite(lo) and math.isfinite(hi) and lo != hi):
         raise InputError(f"{where}: the sweep of {name} needs two different ends; got {shown(lo)} and {shown(hi)}")
     check = _positive_speed if name == "omega" else pressure
@@ -122,6 +125,8 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
     for item in items:
         with about(item):
             d = gas_design(item, NEEDS_GAS)
+            if d.has_friction:
+                raise InputError(WITH_FRICTION)
             w_used, w_source = operating_speed(item, w)
             if pc is not None:
                 pc_used, pc_source = pc, "option"

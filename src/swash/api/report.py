@@ -38,7 +38,7 @@ from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
 from ..io.writers import text_writer, write_outputs
-from ..model.parameters import RPM
+from ..model.units import RPM
 from . import budget, defaults
 from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
 from .report_sections import Sections

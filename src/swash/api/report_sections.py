@@ -11,14 +11,14 @@ import math
 import shlex
 from pathlib import Path
 
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from . import defaults
 from .bifurcate import bifurcate
 from .check import check
 from .control import control
 from .cycle import cycle
 from .dal import dal
-from .periodic import periodic
+from .periodic import WITH_FRICTION, periodic
 from .simulation import simulate
 from .tolerance import tolerance
 
@@ -155,7 +155,7 @@ class Sections:
                     "The p–V loop of one cylinder with the valve events; the gas moment on the plate and the shaft "
                     "torque over one revolution with their means and peak-to-peak bands.")
         self.choices.append(("operating point", f"θ = {theta_op.removesuffix('deg')}°, ω = "
-                                                f"{omega_op.removesuffix('rpm')} rpm, Pc = {result.crankcase / 1e5:.6g} "
+                                                f"{omega_op.removesuffix('rpm')} rpm, Pc = {result.crankcase / BAR:.6g} "
                                                 f"bar: {why}, at the spec's crankcase pressure (the top speed: the "
                                                 "highest power, and where the check's verdict is read)"))
         return result, operating
@@ -164,6 +164,9 @@ class Sections:
         """The periodic orbit at ω_max and the spec's Pc, with `periodic`'s own defaults."""
         from ..plots.periodic import figure
 
+        if self.d.has_friction:
+            self.choices.append(("ripple", WITH_FRICTION))
+            return None
         self.tell(f"{self.label}: ripple (periodic orbit)")
         omega_op = rpm_text(self.env.omega_max)
         ln = self.line("ripple", "the periodic orbit at the operating speed: its ripple, torque and Floquet "

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import RPM
 from .common import (
     DEFAULT_OUT, EXIT_FAIL, JsonOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, print_json, say, show_table,
 )
@@ -78,6 +78,12 @@ def show(docs: list[dict]) -> None:
             "-" if r["min_stiffness"] is None else f"{r['min_stiffness']:.4g}", rpm(r["return_speed"]),
         )
     show_table(table)
+    for r in docs:
+        for key, at in (("band_at_min", "ω_min"), ("band_at_max", "ω_max")):
+            if r.get(key) is not None:
+                lo, hi = r[key]
+                say(f"{cell(r['name'] or r['file'])}: dry friction holds the plate anywhere in "
+                    f"{math.degrees(lo):.4g}°-{math.degrees(hi):.4g}° at {at}")
     for r in docs:
         for field, sug in (r.get("suggestions") or {}).items():
             who = r["name"] or r["file"]

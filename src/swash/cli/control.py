@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, present, save, say, show_table,
     targets,
@@ -17,7 +17,6 @@ from .common import (
 
 NAME = "control"
 FILES = ["control.csv", "control.png"]
-BAR = 1e5
 
 
 @guarded(NAME)
@@ -60,12 +59,9 @@ def failure_text(r) -> str:
     f = r.failure
     if f is None:
         return "-"
-    at = f"{f.speed / RPM:.6g} rpm (θ = {math.degrees(f.theta):.4g}°, Pc = {f.crankcase / BAR:.6g} bar)"
-    if f.reason == "fold":
-        return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
-    d = r.design
-    side = "above Pd" if f.crankcase >= d.discharge else "below Ps"
-    return f"unreachable at {at}: the needed Pc is {side} ({d.suction / BAR:.4g}-{d.discharge / BAR:.4g} bar)"
+    from ..analyses.control import failure_words
+
+    return failure_words(f.reason, f.speed, f.theta, f.crankcase, r.design.suction, r.design.discharge)
 
 
 def show(r) -> None:
@@ -93,6 +89,11 @@ def show(r) -> None:
                       ", ".join(f"{math.degrees(f.theta):.4g}°, {f.crankcase / BAR:.6g}"
                                 + (" (corner)" if f.kind == "corner" else "") for f in folds) or "-")
     show_table(table)
+    if r.design.has_friction:
+        widths = ", ".join(f"{k.omega / RPM:.6g} rpm: {2 * k.band_half_width[0] / BAR:.4g}-"
+                           f"{2 * k.band_half_width[-1] / BAR:.4g} bar" for k in r.curves)
+        say(f"friction band (2 ΔPc = 2 M_s cos²θ / (n a r), from θ_min to θ_max): {widths}; the stroke holds "
+            "while Pc stays inside it")
     if r.critical is not None and r.controllable:
         c = r.critical
         say(f"the curve first fails at {c.speed / RPM:.6g} rpm ({c.reason}, θ = {math.degrees(c.theta):.4g}°, "

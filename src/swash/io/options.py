@@ -20,7 +20,8 @@ from pathlib import Path
 
 from ..errors import InputError, QuantityError
 from ..model import Design
-from ..model.parameters import PARAMETERS, RPM, SI_UNITS, SWEEPABLE, UNIT_REQUIRED, VARIABLE, unknown
+from ..model.parameters import PARAMETERS, SI_UNITS, SWEEPABLE, UNIT_REQUIRED, VARIABLE, unknown
+from ..model.units import RPM
 from .units import bare, gauge, grid, parse_span, to_si
 
 PEOPLE_UNITS = {dimension: next(p.unit for p in PARAMETERS.values() if p.dimension == dimension)

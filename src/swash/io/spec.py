@@ -25,6 +25,7 @@ from pydantic import (
 from ..errors import QuantityError
 from ..model import Design
 from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SI_UNITS, SWEEPABLE
+from ..model.units import BAR, MM
 from .spec_loop import ECV_FIELDS, check_loop_tables, loop_design_fields
 from .units import parse_span, to_si
 
@@ -132,6 +133,20 @@ class Stops(_Table):
         return self
 
 
+class Friction(_Table):
+    """Dry friction of the shoes and hinge on θ: the static and kinetic moments (docs/model.md#dry-friction)."""
+
+    static: Quantity("friction_static")
+    kinetic: Quantity("friction_kinetic")
+
+    @model_validator(mode="after")
+    def _kinetic_at_most_static(self) -> "Friction":
+        if not self.kinetic <= self.static:
+            raise ValueError(f"`kinetic` must be at most `static` (a sliding plate is held less than a resting one); "
+                             f"got kinetic = {self.kinetic:g} N*m > static = {self.static:g} N*m")
+        return self
+
+
 def _fluid(value: Any) -> Any:
     if not isinstance(value, str):
         raise ValueError(f"must be a fluid name such as 'R1234yf'; got {value!r}")
@@ -174,8 +189,8 @@ class Gas(_Table):
             raise ValueError(f"`{missing}` is missing (give `suction` and `discharge`, or a `refrigerant` with "
                              "`evaporating` and `condensing`)")
         if not self.discharge > self.suction:
-            raise ValueError(f"`discharge` must be above `suction`; got {self.discharge / 1e5:.6g} bar and "
-                             f"{self.suction / 1e5:.6g} bar")
+            raise ValueError(f"`discharge` must be above `suction`; got {self.discharge / BAR:.6g} bar and "
+                             f"{self.suction / BAR:.6g} bar")
         return self
 
 
@@ -292,6 +307,7 @@ class Spec(_Table):
     operating: Operating | None = None
     load: Load | None = None
     stops: Stops | None = None
+    friction: Friction | None = None
     sweep: Sweep | None = None
     gas: Gas | None = None
     crankcase: Crankcase | None = None
@@ -318,8 +334,8 @@ class Spec(_Table):
             raise ValueError("[gas] needs a [followers] table with `bore`: the gas acts on the pistons")
         pitch = 2.0 * self.r * math.sin(math.pi / f.n)
         if not f.bore < pitch:
-            raise ValueError(f"`followers.bore` must fit on the pitch circle, below 2 r sin(pi/n) = {pitch * 1e3:.6g} mm "
-                             f"for n = {f.n} and r = {self.r * 1e3:.6g} mm; got {f.bore * 1e3:.6g} mm")
+            raise ValueError(f"`followers.bore` must fit on the pitch circle, below 2 r sin(pi/n) = {pitch / MM:.6g} mm "
+                             f"for n = {f.n} and r = {self.r / MM:.6g} mm; got {f.bore / MM:.6g} mm")
         for table, key in (("operating", "theta_min"), ("operating", "theta_max"), ("stops", "theta_min"),
                            ("stops", "theta_max")):
             value = getattr(getattr(self, table), key) if getattr(self, table) is not None else None
@@ -368,6 +384,8 @@ class Spec(_Table):
             n=f.n if f else 0,
             mP=f.mP if f else 0.0,
             moment=self.load.moment if self.load else 0.0,
+            friction_static=self.friction.static if self.friction else 0.0,
+            friction_kinetic=self.friction.kinetic if self.friction else 0.0,
             bore=f.bore if f else None,
             **({key: getattr(self.gas, key) for key in GAS_FIELDS} if self.gas else {}),
             **loop_design_fields(self),

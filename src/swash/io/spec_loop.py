@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 
+from ..model.gas_cycle import piston_area
+from ..model.units import CM3
+
 ECV_FIELDS = ("set_point", "set_point_per_ampere", "band", "max_area", "current")
 """The fields of an electronic control valve; an orifice has `area` alone."""
 REGISTRY_NAMES = {("crankcase", "volume"): "crankcase_volume", ("crankcase", "temperature"): "crankcase_temperature",
@@ -40,13 +43,13 @@ def check_loop_tables(spec) -> None:
         raise ValueError("[crankcase] needs the top of the stroke to check its volume against: give "
                          "`operating.theta_max` or `stops.theta_max`")
     f = spec.followers
-    nar = f.n * math.pi * f.bore**2 / 4.0 * spec.r
+    nar = f.n * piston_area(f.bore) * spec.r
     for where, top in tops:
         swept = nar * math.tan(top)
         if not c.volume > swept:
-            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept * 1e6:.6g} cm^3 the "
+            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept / CM3:.6g} cm^3 the "
                              f"pistons take from the crankcase at `{where}` = {math.degrees(top):.6g} deg; "
-                             f"got {c.volume * 1e6:.6g} cm^3")
+                             f"got {c.volume / CM3:.6g} cm^3")
 
 
 def loop_design_fields(spec) -> dict:

@@ -42,7 +42,7 @@ _WHERE = {
     "parameter": "parameters",
     "parameter_value": "equilibrium",
     "PARAMETERS": "parameters",
-    "RPM": "parameters",
+    "RPM": "units",
     "scaled_basis": "basis",
     "static_moment": "equations",
     "stiffness": "equations",

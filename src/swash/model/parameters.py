@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-RPM = math.pi / 30.0
-"""1 rpm in rad/s."""
+from .units import BAR, CM3, DEG, G_PER_S, MM, MM2, RPM, UM, UPA_S
+
 RIGHT_ANGLE = math.pi / 2.0
 FOLLOWER_THETA_LIMIT = math.radians(89.9)
 """With cam followers the model holds for |θ| < 89.9°: the stroke r tan θ and MP(θ) ∝ sec⁴θ
@@ -129,33 +129,33 @@ def _loop_parameters() -> tuple[Parameter, ...]:
                   varies=False, description=description)
 
     return (
-        loop("crankcase_volume", "volume", "Vc0", "cm³", 1e6, 0.0, 1.0, "crankcase gas volume at zero stroke"),
+        loop("crankcase_volume", "volume", "Vc0", "cm³", 1.0 / CM3, 0.0, 1.0, "crankcase gas volume at zero stroke"),
         loop("crankcase_temperature", "temperature", "Tc", "K", 1.0, 0.0, 2000.0, "crankcase gas temperature"),
         loop("gas_constant", "gas_constant", "R", "J/(kg·K)", 1.0, 0.0, 1e5,
              "specific gas constant of the refrigerant (ideal gas)"),
-        loop("viscosity", "viscosity", "μ", "µPa·s", 1e6, 0.0, 10.0,
+        loop("viscosity", "viscosity", "μ", "µPa·s", 1.0 / UPA_S, 0.0, 10.0,
              "dynamic viscosity of the gas in the piston gaps"),
-        loop("piston_gap", "length", "g", "µm", 1e6, 0.0, 1e-2, "radial clearance between piston and bore",
+        loop("piston_gap", "length", "g", "µm", 1.0 / UM, 0.0, 1e-2, "radial clearance between piston and bore",
              lo_open=False),
-        loop("seal_length", "length", "L", "mm", 1e3, 0.0, 10.0, "sealing length of the piston gap"),
-        loop("bleed_diameter", "length", "d_b", "mm", 1e3, 0.0, 1.0, "diameter of the bleed orifice to suction",
+        loop("seal_length", "length", "L", "mm", 1.0 / MM, 0.0, 10.0, "sealing length of the piston gap"),
+        loop("bleed_diameter", "length", "d_b", "mm", 1.0 / MM, 0.0, 1.0, "diameter of the bleed orifice to suction",
              lo_open=False),
-        loop("bleed_area", "area", "A_b", "mm²", 1e6, 0.0, 1.0, "area of the bleed orifice to suction", lo_open=False),
+        loop("bleed_area", "area", "A_b", "mm²", 1.0 / MM2, 0.0, 1.0, "area of the bleed orifice to suction", lo_open=False),
         loop("discharge_coefficient", "dimensionless", "Cd", "", 1.0, 0.0, 1.0,
              "discharge coefficient of the bleed and the valve"),
-        loop("valve_area", "area", "A_v", "mm²", 1e6, 0.0, 1.0, "area of the control orifice from discharge",
+        loop("valve_area", "area", "A_v", "mm²", 1.0 / MM2, 0.0, 1.0, "area of the control orifice from discharge",
              lo_open=False),
-        loop("set_point", "pressure", "P0", "bar", 1e-5, 0.0, MAX_PRESSURE, "ECV suction set point at zero current"),
-        loop("set_point_per_ampere", "pressure_per_current", "G", "bar/A", 1e-5, 0.0, MAX_PRESSURE,
+        loop("set_point", "pressure", "P0", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, "ECV suction set point at zero current"),
+        loop("set_point_per_ampere", "pressure_per_current", "G", "bar/A", 1.0 / BAR, 0.0, MAX_PRESSURE,
              "fall of the ECV set point per ampere", lo_open=False),
-        loop("band", "pressure", "ΔP", "bar", 1e-5, 0.0, MAX_PRESSURE, "ECV proportional band below the set point"),
-        loop("max_area", "area", "A_max", "mm²", 1e6, 0.0, 1.0, "ECV area when wide open"),
+        loop("band", "pressure", "ΔP", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, "ECV proportional band below the set point"),
+        loop("max_area", "area", "A_max", "mm²", 1.0 / MM2, 0.0, 1.0, "ECV area when wide open"),
         loop("current", "current", "I", "A", 1.0, 0.0, 100.0, "ECV solenoid current", lo_open=False),
-        loop("suction_volume", "volume", "Vs", "cm³", 1e6, 0.0, 10.0, "gas volume of the suction line",
+        loop("suction_volume", "volume", "Vs", "cm³", 1.0 / CM3, 0.0, 10.0, "gas volume of the suction line",
              needs="suction_line"),
         loop("suction_temperature", "temperature", "Ts", "K", 1.0, 0.0, 2000.0, "suction gas temperature",
              needs="suction_line"),
-        loop("inflow", "mass_flow", "ṁ_e", "g/s", 1e3, 0.0, 1e3, "evaporator mass flow into the suction line",
+        loop("inflow", "mass_flow", "ṁ_e", "g/s", 1.0 / G_PER_S, 0.0, 1e3, "evaporator mass flow into the suction line",
              lo_open=False, needs="suction_line"),
     )
 
@@ -167,39 +167,44 @@ PARAMETERS: dict[str, Parameter] = {
            description="input shaft speed"),
         _P("lambda", "dimensionless", "λ", "", 1.0, 1e-6, 1e6, changes_dal=True,
            description="geometric ratio l/r (swept at fixed r)"),
-        _P("l", "length", "l", "mm", 1e3, 1e-9, 1e3, changes_dal=True, description="arm length of the swing component"),
+        _P("l", "length", "l", "mm", 1.0 / MM, 1e-9, 1e3, changes_dal=True, description="arm length of the swing component"),
         _P("k", "stiffness", "k", "N·m/rad", 1.0, 0.0, 1e9, description="bias spring on theta"),
-        _P("theta_bar", "angle", "θ̄", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+        _P("theta_bar", "angle", "θ̄", "deg", 1.0 / DEG, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
            default_span="theta_bar", description="neutral angle of the bias spring"),
         _P("rho", "inertia", "ρ", "kg·m²", 1.0, 0.0, 1e6, changes_dal=True,
            description="plate inertia scale, J = rho diag(1, 1, 2)"),
         _P("mG", "mass", "m_G", "kg", 1.0, 1e-9, 1e6, changes_dal=True, description="mass of the swing component"),
-        _P("r", "length", "r", "mm", 1e3, 1e-6, 100.0, changes_dal=True,
+        _P("r", "length", "r", "mm", 1.0 / MM, 1e-6, 100.0, changes_dal=True,
            description="radius of the cam-follower circle (swept at fixed l)"),
         _P("moment", "moment", "M", "N·m", 1.0, -1e9, 1e9, default_span="symmetric",
            description="constant external moment on theta"),
         _P("mP", "mass", "m_P", "kg", 1.0, 0.0, 1e4, needs="followers", description="mass of one cam follower"),
         _P("c", "damping", "c", "N·m·s/rad", 1.0, 0.0, 1e9, sweepable=False, description="linear damping on theta"),
-        _P("bore", "length", "d", "mm", 1e3, 1e-6, 10.0, needs="followers", sweepable=False, varies=False,
+        _P("bore", "length", "d", "mm", 1.0 / MM, 1e-6, 10.0, needs="followers", sweepable=False, varies=False,
            description="piston bore, for stroke and displacement"),
         _P("restitution", "dimensionless", "e", "", 1.0, 0.0, 1.0, sweepable=False, varies=False,
            description="coefficient of restitution of the stroke stops"),
-        _P("theta", "angle", "θ", "deg", 180.0 / math.pi, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
+        _P("theta", "angle", "θ", "deg", 1.0 / DEG, -RIGHT_ANGLE, RIGHT_ANGLE, lo_open=True, hi_open=True,
            sweepable=False, varies=False, description="swash angle"),
-        _P("crankcase", "pressure", "Pc", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("crankcase", "pressure", "Pc", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="crankcase pressure behind the pistons (absolute)"),
-        _P("suction", "pressure", "Ps", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("suction", "pressure", "Ps", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="suction pressure (absolute)"),
-        _P("discharge", "pressure", "Pd", "bar", 1e-5, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
+        _P("discharge", "pressure", "Pd", "bar", 1.0 / BAR, 0.0, MAX_PRESSURE, lo_open=True, needs="gas",
            description="discharge pressure (absolute)"),
         _P("kappa", "dimensionless", "κ", "", 1.0, 1.0, 1.67, needs="gas",
            description="polytropic exponent of compression and re-expansion (1 isothermal)"),
-        _P("clearance", "volume", "V0", "cm³", 1e6, 0.0, 1e-2, lo_open=True, needs="gas",
+        _P("clearance", "volume", "V0", "cm³", 1.0 / CM3, 0.0, 1e-2, lo_open=True, needs="gas",
            description="clearance (dead) volume of one cylinder at top dead centre"),
         _P("evaporating", "temperature", "T_evap", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
            sweepable=False, varies=False, description="evaporating temperature (sets the suction pressure)"),
         _P("condensing", "temperature", "T_cond", "K", 1.0, 0.0, 2000.0, lo_open=True, needs="gas",
            sweepable=False, varies=False, description="condensing temperature (sets the discharge pressure)"),
+        _P("friction_static", "moment", "M_s", "N·m", 1.0, 0.0, 1e9,
+           description="static dry-friction moment on theta (shoes and hinge: the plate sticks while the net moment "
+                       "stays within it)"),
+        _P("friction_kinetic", "moment", "M_k", "N·m", 1.0, 0.0, 1e9,
+           description="kinetic dry-friction moment on theta while the plate slides (at most the static one)"),
         *_loop_parameters(),
     )
 }
@@ -209,12 +214,14 @@ swash angle ``theta`` (the state, whose windows and stops the specs give)."""
 SWEEPABLE = tuple(name for name, p in PARAMETERS.items() if p.sweepable)
 """What `bifurcate --param` and the `map` axes accept."""
 VARIABLE = ("mG", "rho", "r", "l", "lambda", "c", "k", "theta_bar", "mP", "moment",
-            "crankcase", "suction", "discharge", "kappa", "clearance")
+            "crankcase", "suction", "discharge", "kappa", "clearance", "friction_static", "friction_kinetic")
 """The fields `tolerance` may vary; the order fixes each field's random stream (append only)."""
 DAL_PARAMETERS = tuple(name for name, p in PARAMETERS.items() if p.changes_dal)
 """The parameters Λδ depends on (eq. 12); ω, k, θ̄, M and m_P leave it unchanged."""
 GAS_FIELDS = ("suction", "discharge", "crankcase", "kappa", "clearance")
 """The gas-cycle fields of a design (the [gas] table); ``crankcase`` may be left to a command."""
+FRICTION_FIELDS = ("friction_static", "friction_kinetic")
+"""The dry-friction fields of a design (the [friction] table); 0 without one."""
 FOLLOWER_COUNT = (3, 1000)
 """The number of cam followers n, an integer: eq. 10's MP(θ) needs n >= 3."""
 

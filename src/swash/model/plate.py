@@ -24,6 +24,7 @@ import numpy as np
 from .coefficients import Coefficients
 from .design import Design
 from .equations import eq10
+from .gas import crankcase_slope
 from .gas_ripple import ScalarLoad, scalar_load
 
 TERMS = ("A", "Bd", "P0", "c", "k", "theta_bar", "M")
@@ -104,7 +105,7 @@ class PlateSystem:
         cols = [e.d_omega, 1.0 / m2]
         if self.coef.gas is not None:
             g = self._coef(idx).gas
-            cols.append(-g.n * np.pi * g.bore**2 / 4.0 * g.r / np.cos(y[:, 0]) ** 2 / m2)
+            cols.append(crankcase_slope(y[:, 0], g.cycle(), 0)[0] / m2)
         out = np.zeros((len(y), 2, len(cols)))
         out[:, 1, :] = np.stack(np.broadcast_arrays(*cols), axis=1)
         return out
@@ -124,6 +125,13 @@ class PlateSystem:
     def autonomous(self) -> bool:
         """f does not depend on t: a constant speed and no cycle forcing."""
         return bool(self.speed.constant_speed) and not self.cycle
+
+    def inertia(self, t, y, idx):
+        """(M2, dM2/dθ): M2(θ) = A + 3 MP0 sec⁴θ of eq. 10, and 12 MP0 sec⁴θ tan θ (dry friction's q'')."""
+        c = self._coef(idx)
+        t_ = np.tan(y[:, 0])
+        sec4 = (1.0 + t_ * t_) ** 2
+        return c.A + 3.0 * c.P0 * sec4, 12.0 * c.P0 * sec4 * t_
 
     @property
     def step_limit(self):
@@ -219,7 +227,7 @@ def _point_functions(system: PlateSystem, row: int):
 
     switches = None
     if load is not None:
-        valves, half_n = load.valve_angles, 0.5 * float(c.gas.n)
+        valves, half_n = load.valve_angles, 0.5 * float(c.gas.gas.n)
 
         def switches(t, y):
             """Zero where some cylinder's suction or discharge valve opens: x_i(t) = x_v(θ)."""

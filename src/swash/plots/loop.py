@@ -9,30 +9,30 @@ import numpy as np
 
 from ..analyses.loop.result import LoopResult
 from ..analyses.loop.steady import shown
-from ..model.parameters import RPM
+from ..model.gas_cycle import displacement
+from ..model.units import BAR, CM3, G_PER_S, MM2, RPM
 from .common import figure as new_figure
 from .common import plain
 
-BAR, CC, GS = 1e5, 1e6, 1e3
 WINDOW = {"color": "tab:green", "alpha": 0.07}
 
 
 def _command_axis(r: LoopResult, name: str) -> tuple[float, str]:
     """(factor, label) of a swept input's axis in the unit people read."""
-    return {"current": (1.0, "ECV current I [A]"), "area": (1e6, "valve area A_v [mm²]"),
+    return {"current": (1.0, "ECV current I [A]"), "area": (1.0 / MM2, "valve area A_v [mm²]"),
             "omega": (1.0 / RPM, "shaft speed ω [rpm]"), "suction": (1.0 / BAR, "suction pressure Ps [bar]"),
-            "inflow": (GS, "evaporator inflow ṁ_e [g/s]")}[name]
+            "inflow": (1.0 / G_PER_S, "evaporator inflow ṁ_e [g/s]")}[name]
 
 
 def _cc(theta, r: LoopResult):
     d = r.design
-    return d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(theta) * CC
+    return displacement(theta, d.n, d.bore, d.r) / CM3
 
 
 def _title(r: LoopResult) -> str:
     w = r.inputs["omega"] / RPM
     u = r.inputs[r.command_name]
-    command = f"{u:.4g} A" if r.command_name == "current" else f"{u * 1e6:.4g} mm²"
+    command = f"{u:.4g} A" if r.command_name == "current" else f"{u / MM2:.4g} mm²"
     return f"{plain(r.source.title)}: crankcase loop at {w:.6g} rpm, {r.command_name} {command}"
 
 
@@ -62,7 +62,7 @@ def search_figure(r: LoopResult):
     sc = r.scan
     deg = np.degrees(sc.theta)
     lo, hi = (math.degrees(v) for v in r.window)
-    ax_n.plot(deg, sc.residual * GS, color="tab:blue", linewidth=1.6, label="N(θ) = blow-by + valve − bleed")
+    ax_n.plot(deg, sc.residual / G_PER_S, color="tab:blue", linewidth=1.6, label="N(θ) = blow-by + valve − bleed")
     ax_n.axhline(0.0, color="0.3", linewidth=0.9)
     ax_p.plot(deg, sc.crankcase / BAR, color="tab:purple", linewidth=1.6, label="Pc that holds θ (plate at rest)")
     if np.any(np.isfinite(sc.suction)) and len(r.states) and len(r.states[0].y) > 3:
@@ -81,7 +81,7 @@ def search_figure(r: LoopResult):
         ax_p.annotate(f"{math.degrees(s.theta):.4g}°, {s.crankcase / BAR:.4g} bar ({word})",
                       (math.degrees(s.theta), s.crankcase / BAR), textcoords="offset points", xytext=(8, 8),
                       fontsize=8)
-    finite = sc.residual[np.isfinite(sc.residual)] * GS
+    finite = sc.residual[np.isfinite(sc.residual)] / G_PER_S
     if finite.size:
         span = np.percentile(np.abs(finite), 95) or 1.0
         ax_n.set_ylim(-1.2 * span, 1.2 * span)  # the far ends of the range may dwarf the zeros
@@ -112,7 +112,7 @@ def sweep_figure(r: LoopResult):
         color = cmap(0.85 * i / max(n - 1, 1))
         for k, b in enumerate(sp.branches):
             x = b.param * factor
-            for xs, ys, stable in _segments(x, b.outputs[:, 3] * CC, b.stable):
+            for xs, ys, stable in _segments(x, b.outputs[:, 3] / CM3, b.stable):
                 name = "steady states" if sw.param == "omega" else f"{sp.omega / RPM:.5g} rpm"
                 ax.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.2,
                         label=name if k == 0 and stable else None)
@@ -125,13 +125,13 @@ def sweep_figure(r: LoopResult):
         fold = s.type == "fold"
         style = {"marker": "o" if fold else "D", "color": "k" if fold else "tab:red", "markersize": 6 if fold else 7,
                  "linestyle": "none", "zorder": 6}
-        ax.plot([s.param * factor], [s.displacement * CC], **style)
+        ax.plot([s.param * factor], [s.displacement / CM3], **style)
         ax_p.plot([s.param * factor], [s.y[2] / BAR], **style)
         what = "fold" if fold else f"Hopf {s.frequency / (2 * math.pi):.3g} Hz"
-        ax.annotate(what, (s.param * factor, s.displacement * CC), textcoords="offset points", xytext=(6, 6),
+        ax.annotate(what, (s.param * factor, s.displacement / CM3), textcoords="offset points", xytext=(6, 6),
                     fontsize=7.5)
     lo, hi = (_cc(v, r) for v in r.window)
-    stable = [v for sp in sw.speeds for b in sp.branches for v in b.outputs[b.stable, 3] * CC]
+    stable = [v for sp in sw.speeds for b in sp.branches for v in b.outputs[b.stable, 3] / CM3]
     top = 1.15 * max([hi] + stable)
     ax.set_ylim(-0.03 * top, top)  # unstable branches beyond (up to the model's top) run off the axes
     ax.axhspan(lo, hi, **WINDOW, label=f"window {math.degrees(r.window[0]):.4g}°-{math.degrees(r.window[1]):.4g}°")
@@ -167,7 +167,7 @@ def step_figure(r: LoopResult):
               (st.y[:, 2] / BAR, "crankcase Pc [bar]", lambda s: s.crankcase / BAR),
               (st.outputs[:, 2] / BAR, "suction Ps [bar]" + ("" if st.y.shape[1] > 3 else " (given)"),
                lambda s: s.suction / BAR),
-              (st.outputs[:, 3] * CC, "displacement [cm³/rev]", lambda s: s.displacement * CC)]
+              (st.outputs[:, 3] / CM3, "displacement [cm³/rev]", lambda s: s.displacement / CM3)]
     for ax, (values, label, of) in zip(axes, series):
         ax.plot(t, values, color="tab:blue", linewidth=1.6)
         ax.axhline(of(st.initial), color="0.45", linestyle=":", linewidth=1.0, label="steady at U0")
@@ -186,8 +186,8 @@ def step_figure(r: LoopResult):
         if when is not None:
             ax.axvline(when, color="tab:red", linewidth=0.9, linestyle="-.", label=f"{what} {when:.3g} s")
     if st.rise_time is not None:
-        x = st.outputs[:, 3] * CC
-        x0, x1 = st.initial.displacement * CC, (x[-1] if st.target is None else st.target.displacement * CC)
+        x = st.outputs[:, 3] / CM3
+        x0, x1 = st.initial.displacement / CM3, (x[-1] if st.target is None else st.target.displacement / CM3)
         levels = [x0 + f * (x1 - x0) for f in (0.1, 0.9)]
         times = [float(np.interp(v, x if x1 > x0 else x[::-1], t if x1 > x0 else t[::-1])) for v in levels]
         ax.plot(times, levels, marker="|", markersize=12, color="tab:orange", linestyle="none",
@@ -212,7 +212,7 @@ def bode_figure(r: LoopResult):
     ax_m, ax_p = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])
     hz = lin.frequency / (2.0 * math.pi)
     unit = "A" if r.command_name == "current" else "mm²"
-    per = CC if r.command_name == "current" else CC * 1e-6
+    per = 1.0 / CM3 if r.command_name == "current" else MM2 / CM3
     ax_m.loglog(hz, np.abs(lin.response) * per, color="tab:blue", linewidth=1.6)
     ax_p.semilogx(hz, np.degrees(np.unwrap(np.angle(lin.response))), color="tab:blue", linewidth=1.6)
     for m in lin.state.modes:
