@@ -76,11 +76,15 @@ def test_without_damping_the_orbit_is_neutral_and_exits_1():
 @given(c=st.floats(1e-8, 1e-3), rpm=st.floats(600, 6000))
 def test_light_damping_is_stable_by_liouville(c, rpm):
     """tr J = −c/M2 − (dM2/dt)/M2, so a complex pair has |μ| = exp(−½ ∫ c/M2 dt) (the second term
-    integrates to 0 over a period): stable as soon as that is inside by more than the accuracy."""
+    integrates to 0 over a period): stable as soon as that is inside by more than the accuracy.
+    ∫ dt/M2(θ(t)) by the trapezoid rule on the orbit's 720 samples: its error, T h² max|(1/M2)''|/12,
+    is below 1e-12 of the integral, and c ≤ 1e-3 keeps the exponent below 1e-5."""
     (orbit,) = api.periodic(variant(c=c), omega=f"{rpm}rpm")
-    o = orbit.orbit
+    o, curve = orbit.orbit, orbit.curve
     d = variant(c=c).to_design()
-    closed = math.exp(-0.5 * c * o.period / inertia_M2(o.theta_mean, d))
+    inverse = 1.0 / np.array([inertia_M2(th, d) for th in curve.theta])
+    integral = float(np.sum(0.5 * (inverse[1:] + inverse[:-1]) * np.diff(curve.t)))
+    closed = math.exp(-0.5 * c * integral)
     assert o.max_abs_multiplier == pytest.approx(closed, abs=1e-10)
     expected = "stable" if closed < 1 - 10 * o.multiplier_accuracy else None
     if expected:

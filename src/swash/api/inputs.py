@@ -18,6 +18,7 @@ from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
 from ..model import Design
+from ..model.domain import cut
 from ..model.parameters import DEFAULT_OMEGA_MAX, PARAMETERS, theta_limit
 
 NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows the branch the bias spring sets; got k = {k:g}"
@@ -131,8 +132,6 @@ def in_design(d, option: str, name: str, lo: float, hi: float, free: tuple[str, 
     """The range of ``name`` cut to where the design with its other fields stays physical
     (:func:`swash.model.domain.cut`: Ps < Pd, the bores on the pitch circle, l = λ r; a rule with a field
     in ``free`` is judged per point instead); refused when nothing of it is."""
-    from ..model.domain import cut
-
     try:
         return cut(d, name, lo, hi, free)
     except ValueError as exc:

@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
+from ..model import Coefficients
 from ..model.parameters import PARAMETERS, theta_limit
 from . import budget, defaults
 from . import inputs
@@ -132,7 +133,6 @@ def _default_start(item, d, w0: float) -> tuple[float, str]:
     import numpy as np
 
     from ..analyses.operating_branch import OperatingBranch
-    from ..model import Coefficients
 
     stop = item.stop_limits() if isinstance(item, Spec) else None
     theta, source = d.theta_bar, THETA0_BAR

@@ -241,7 +241,7 @@ def design_to_dict(d: Design, name: str | None, template: Spec | None = None) ->
     """The spec mapping (SI numbers) of a design: the one writer of every spec swash writes.
 
     Every table is carried: the design's own fields (the plate, [followers], [load], [gas],
-    [crankcase], [valve], [suction_line]) from the design, the others ([operating], [stops],
+    [crankcase], [valve], [suction_line], [friction]) from the design, the others ([operating], [stops],
     [sweep]) from the template. The mapping is read back and compared with the design and the
     template's tables; what would not survive the round trip is refused, naming it (InputError).
     """
@@ -256,6 +256,8 @@ def design_to_dict(d: Design, name: str | None, template: Spec | None = None) ->
     if d.has_gas:
         out["gas"] = _gas_table(d, template.gas if template is not None else None)
     out |= loop_tables(d, template.crankcase if template is not None else None)
+    if d.friction_static or d.friction_kinetic or (template and template.friction):
+        out["friction"] = {"static": d.friction_static, "kinetic": d.friction_kinetic}
     if template is not None:
         for table in CARRIED:
             value = getattr(template, table)

@@ -228,7 +228,10 @@ def _shoot(problem, y0, rtol, atol, tol, scale, maxiter, fail_fast=False,
         dy = np.linalg.solve(A, flow.y - y)
         step = float(np.max(np.abs(dy) / w))
         theta = step / step_prev if step_prev else 0.0
-        small = step <= tol or (0 < theta < 1 and theta / (1 - theta) * step <= tol)
+        # the integration's error (NOISE * tol_k) passes into the step through (I − M)⁻¹: below that
+        # floor Newton cannot go (a slow multiplier near +1 of a heavily damped plate amplifies it)
+        floor = max(tol, NOISE * tol_k * float(np.linalg.norm(np.linalg.inv(As), np.inf)))
+        small = step <= floor or (0 < theta < 1 and theta / (1 - theta) * step <= floor)
         if small and tol_k <= rtol and step <= CONSISTENT * tol:
             return _orbit(problem, True, it, res, "converged", y + dy, flow, nfev, tol_k)
         if not np.all(np.isfinite(dy)) or (fail_fast and theta >= 1):
