@@ -16,16 +16,7 @@ import numpy as np
 from ..model import Design, EquilibriumProblem
 from ..numerics.continuation import Window, locate_fold, trace_all
 from ..numerics.roots import RootError
-from .results import Source, Table
-
-
-@dataclass(frozen=True)
-class Branch:
-    """One equilibrium curve: parameter values, angles (rad) and stability, in order."""
-
-    param: np.ndarray
-    theta: np.ndarray
-    stable: np.ndarray
+from .results import Branch, Source, SpecialPoint, Table
 
 
 @dataclass(frozen=True)
@@ -36,15 +27,6 @@ class BandEdge:
     sign: int
     param: np.ndarray
     theta: np.ndarray
-
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """A fold (saddle-node) or branch point (pitchfork) located on the diagram."""
-
-    type: str
-    param: float
-    theta: float
 
 
 @dataclass(frozen=True)
@@ -63,6 +45,9 @@ class BifurcationDiagram:
     """Parameter values at which every θ is an equilibrium (f ≡ 0), drawn as one line."""
     unlocated: tuple[Unlocated, ...] = ()
     """Special points seen but not located (or missed by the continuation): each says why."""
+    range_cut: dict | None = None
+    """Where the range asked for left the physical domain (:func:`swash.model.domain.cut`): requested, reason."""
+    notes: tuple[str, ...] = ()
     band_edges: tuple[BandEdge, ...] = ()
     """With dry friction: the curves f = ±M_s bounding where the plate can rest."""
 
@@ -76,10 +61,12 @@ class BifurcationDiagram:
                 {"param": b.param.tolist(), "theta": b.theta.tolist(), "stable": b.stable.tolist()}
                 for b in self.branches
             ],
-            "special_points": [{"type": s.type, "param": s.param, "theta": s.theta} for s in self.special_points],
+            "special_points": [s.as_dict() for s in self.special_points],
             "degenerate": list(self.degenerate),
             "unlocated": [{"type": u.type, "param": u.param, "theta": u.theta, "reason": u.reason}
                           for u in self.unlocated],
+            "range_cut": self.range_cut,
+            "notes": list(self.notes),
             "band_edges": [{"sign": e.sign, "param": e.param.tolist(), "theta": e.theta.tolist()}
                            for e in self.band_edges],
         }

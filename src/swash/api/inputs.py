@@ -18,6 +18,7 @@ from ..errors import InputError
 from ..io import options
 from ..io.spec import Spec
 from ..model import Design
+from ..model.domain import cut
 from ..model.parameters import DEFAULT_OMEGA_MAX, PARAMETERS, theta_limit
 
 NEEDS_SPRING = "`k` must be positive for {command}: the envelope check follows the branch the bias spring sets; got k = {k:g}"
@@ -127,6 +128,26 @@ def in_domain(option: str, name: str, lo: float, hi: float) -> tuple[float, floa
     return lo, hi
 
 
+def in_design(d, option: str, name: str, lo: float, hi: float, free: tuple[str, ...] = ()):
+    """The range of ``name`` cut to where the design with its other fields stays physical
+    (:func:`swash.model.domain.cut`: Ps < Pd, the bores on the pitch circle, l = λ r; a rule with a field
+    in ``free`` is judged per point instead); refused when nothing of it is."""
+    try:
+        return cut(d, name, lo, hi, free)
+    except ValueError as exc:
+        raise InputError(f"{option}: {exc}") from None
+
+
+def cut_note(option: str, name: str, bounded) -> str | None:
+    """The note of a range that was cut to the physical domain (None when it was not)."""
+    if bounded.reason is None:
+        return None
+    p = PARAMETERS[name]
+    a, b = bounded.requested
+    return (f"{option}: the range of {name} was cut from {p.display(a)}..{p.display(b)} to "
+            f"{p.display(bounded.lo)}..{p.display(bounded.hi)}: {bounded.reason}")
+
+
 def speed(x, option: str) -> float | None:
     """A shaft speed in SI, checked against the registry: None, a number [rad/s], or a string with a unit."""
     w = value(x, option, "angular_speed")
@@ -220,3 +241,9 @@ def envelope(spec: Spec | Design, omega=None, theta=None) -> Envelope:
                          f"got {math.degrees(t_lo):.6g}:{math.degrees(t_hi):.6g} deg")
     in_model(design_of(spec), where, t_lo, t_hi)
     return Envelope(w_lo, w_hi, t_lo, t_hi, f"omega: {src_w}, theta: {src_t}")
+
+
+def stops_of(item) -> tuple[float, float] | None:
+    """(θ_min, θ_max) of a spec's [stops] (±inf for a missing one), None without the table or for a Design."""
+    limits = item.stop_limits() if isinstance(item, Spec) else None
+    return None if limits is None else (limits[0], limits[1])

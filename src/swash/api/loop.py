@@ -23,6 +23,7 @@ from ..io.spec import Spec
 from ..io.units import bare, to_si
 from ..model import Design
 from ..model.parameters import PARAMETERS
+from ..model.units import BAR
 from .inputs import about, design_of, envelope, listed, operating_of, operating_speed, source_of, value
 from .notes import noted
 
@@ -89,7 +90,7 @@ def _checked_pair(d: Design, name: str, a: float, b: float, option: str) -> None
         raise InputError(f"{option}: the two values of {name} must differ; both are {a:.6g} (SI)")
     if name == "suction" and max(a, b) >= d.discharge:
         raise InputError(f"{option}: the suction pressure must stay below the discharge pressure "
-                         f"{d.discharge / 1e5:.6g} bar; got {max(a, b) / 1e5:.6g} bar")
+                         f"{d.discharge / BAR:.6g} bar; got {max(a, b) / BAR:.6g} bar")
 
 
 def _speeds(value, omega: float | None, item, option: str = "--speeds") -> list[float]:
@@ -115,7 +116,7 @@ def _notes(item, d: Design) -> list[str]:
             and "discharge_coefficient" not in item.crankcase.model_fields_set:
         notes.append(f"discharge coefficient Cd = {d.discharge_coefficient:g} of the bleed and the valve (the default)")
     if d.valve == "ecv" and not d.has_suction_line:
-        notes.append(f"the ECV senses the given suction pressure Ps = {d.suction / 1e5:.6g} bar (the spec has no "
+        notes.append(f"the ECV senses the given suction pressure Ps = {d.suction / BAR:.6g} bar (the spec has no "
                      "[suction_line]: Ps is held)")
     return notes
 

@@ -18,9 +18,10 @@ from dataclasses import replace
 from ..errors import InputError
 from ..io.options import did_you_mean
 from ..model import Design
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .inputs import (
-    about, envelope, gas_design, listed, operating_of, operating_speed, pressure, source_of, span, speed, value,
+    about, envelope, gas_design, listed, operating_of, operating_speed, pressure, source_of, span, speed, stops_of,
+    value,
 )
 from .notes import noted, pressures_outside, speeds_outside
 
@@ -66,7 +67,7 @@ def _sweep_option(text) -> tuple[str, tuple[float, float] | None] | None:
 
 def _checked(name: str, ends: tuple[float, float], where: str) -> tuple[float, float]:
     lo, hi = ends
-    shown = (lambda v: f"{v / RPM:.6g} rpm") if name == "omega" else (lambda v: f"{v / 1e5:.6g} bar")
+    shown = (lambda v: f"{v / RPM:.6g} rpm") if name == "omega" else (lambda v: f"{v / BAR:.6g} bar")
     if not (math.isfinite(lo) and math.isfinite(hi) and lo != hi):
         raise InputError(f"{where}: the sweep of {name} needs two different ends; got {shown(lo)} and {shown(hi)}")
     check = _positive_speed if name == "omega" else pressure
@@ -146,7 +147,8 @@ def periodic(specs, omega=None, crankcase=None, sweep=None) -> list[PeriodicResu
         jobs.append((item, d, w_used, w_source, pc_used, pc_source, None if name is None else (name, ends, where)))
     out = []
     for item, d, w_used, w_source, pc_used, pc_source, swept in jobs:
-        info = {"omega_source": w_source, "crankcase_source": pc_source, "source": source_of(item)}
+        info = {"omega_source": w_source, "crankcase_source": pc_source, "source": source_of(item),
+                "stops": stops_of(item)}
         if swept is None:
             result = periodic_at(d, w_used, pc_used, **info)
         else:

@@ -11,7 +11,7 @@ import math
 import shlex
 from pathlib import Path
 
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from . import defaults
 from .bifurcate import bifurcate
 from .check import check
@@ -155,7 +155,7 @@ class Sections:
                     "The p–V loop of one cylinder with the valve events; the gas moment on the plate and the shaft "
                     "torque over one revolution with their means and peak-to-peak bands.")
         self.choices.append(("operating point", f"θ = {theta_op.removesuffix('deg')}°, ω = "
-                                                f"{omega_op.removesuffix('rpm')} rpm, Pc = {result.crankcase / 1e5:.6g} "
+                                                f"{omega_op.removesuffix('rpm')} rpm, Pc = {result.crankcase / BAR:.6g} "
                                                 f"bar: {why}, at the spec's crankcase pressure (the top speed: the "
                                                 "highest power, and where the check's verdict is read)"))
         return result, operating
@@ -185,6 +185,15 @@ class Sections:
                                        "|μ| < 1; its verdict is the section's and the index's, not part of the page's"))
         return orbit
 
+    def _inside_stops(self, theta: float) -> str:
+        """The run-up's θ(0) as an option: the check's θ at ω_min, on the stop where it lies beyond one."""
+        stop = self.spec.stop_limits() if hasattr(self.spec, "stop_limits") else None
+        if stop is None:
+            return degrees_text(theta)
+        theta = min(max(theta, stop[0]), stop[1])
+        text = degrees_text(theta)
+        return text if stop[0] <= math.radians(float(text.removesuffix("deg"))) <= stop[1] else f"{math.degrees(theta)!r}deg"
+
     def run_up(self, theta_at_min: float | None):
         """A ramp over the envelope's speeds as long as simulate's whole-run ramp, then held."""
         from ..analyses.equilibria import whole_run_ramp
@@ -192,9 +201,9 @@ class Sections:
 
         self.tell(f"{self.label}: run-up (simulate)")
         d, env = self.d, self.env
-        start = degrees_text(theta_at_min) if theta_at_min is not None else None
-        start_angle = None if start is None else math.radians(float(start.removesuffix("deg")))
-        ramp = whole_run_ramp([d], env.omega_min, env.omega_max, [start_angle]).end
+        start = None if theta_at_min is None else self._inside_stops(theta_at_min)
+        start_angle = d.theta_bar if start is None else math.radians(float(start.removesuffix("deg")))
+        ramp = whole_run_ramp([d], env.omega_min, env.omega_max, [[start_angle]]).end
         ramp_text = seconds_text(min(ramp, RUN_UP_MAX_RAMP))
         forcing = "averaged" if d.has_gas else None
         ln = self.line("run-up", "the run-up over the envelope's speeds (trajectory.png)", "simulate")

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import BAR, RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, present, save, say, show_table,
     targets,
@@ -17,7 +17,6 @@ from .common import (
 
 NAME = "control"
 FILES = ["control.csv", "control.png"]
-BAR = 1e5
 
 
 @guarded(NAME)
@@ -60,13 +59,9 @@ def failure_text(r) -> str:
     f = r.failure
     if f is None:
         return "-"
-    at = f"{f.speed / RPM:.6g} rpm (θ = {math.degrees(f.theta):.4g}°, Pc = {f.crankcase / BAR:.6g} bar)"
-    if f.reason == "fold":
-        return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
-    d = r.design
-    side = "above Pd" if f.crankcase >= d.discharge else "below Ps"
-    which = "an edge of the friction band Pc ± ΔPc is" if f.reason == "band_unreachable" else "the needed Pc is"
-    return f"unreachable at {at}: {which} {side} ({d.suction / BAR:.4g}-{d.discharge / BAR:.4g} bar)"
+    from ..analyses.control import failure_words
+
+    return failure_words(f.reason, f.speed, f.theta, f.crankcase, r.design.suction, r.design.discharge)
 
 
 def show(r) -> None:

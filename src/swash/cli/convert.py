@@ -10,6 +10,7 @@ import typer
 from rich.table import Table
 
 from ..errors import InputError
+from ..model.units import MM
 from .common import EXIT_FAIL, JsonOpt, err, fmt, guarded, load_specs, note, out, show_table, warn
 
 NAME = "convert"
@@ -42,7 +43,7 @@ def command(
         if json_out:
             print(to_json(report.as_dict()))
         rng = report.conversion.attainable
-        where = f" at l = {rng.l_at_minimum * 1e3:.5g} mm" if rng.l_at_minimum is not None else " (not attained)"
+        where = f" at l = {rng.l_at_minimum / MM:.5g} mm" if rng.l_at_minimum is not None else " (not attained)"
         bound = ">=" if rng.l_at_minimum is not None else ">"
         warn(f"no physical arm length gives Λ{to_delta} = {report.conversion.target_dal:.6g} under δ = {to_delta}: "
              f"the attainable range is Λ{to_delta} {bound} {rng.minimum:.6g}{where}")
@@ -76,7 +77,7 @@ def show(report, console) -> None:
         table.add_column(heading, justify="right")
     src, src_form = result.source, dimensionless_form(result.source)
     rows = [
-        ("l \\[mm]", lambda d, f: fmt(d.l * 1e3, 6)),
+        ("l \\[mm]", lambda d, f: fmt(d.l / MM, 6)),
         ("λ", lambda d, f: fmt(d.lam, 6)),
         ("δ", lambda d, f: str(d.delta)),
         ("Λδ", lambda d, f: fmt(f.dal, 8)),
@@ -94,5 +95,9 @@ def show(report, console) -> None:
     console.print(f"c, k and the external moment are scaled by A_new/A_old = {scale:.6g}, which keeps c/A, k/A and "
                   "M/A and so θ(t)", markup=False)
     if src.has_followers:
-        note(f"the followers keep mP = {src.mP:g} kg, so the twin is close but not exact: "
+        note(f"the followers keep mP = {src.mP:g} kg, so the twin is not exact: "
              f"MP/A changes by {100 * result.follower_mismatch():+.3g} %")
+    if src.has_gas:
+        note(f"the gas moment M_gas(θ; Pc) is not scaled (pressures, bore and r are kept), so the twin holds other "
+             f"angles: M_gas/A changes by {100 * result.gas_mismatch():+.3g} %; every table is carried unchanged, "
+             "check the twin with `swash check`")

@@ -10,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from ..model.parameters import RPM
+from ..model.units import BAR, CM3, G_PER_S, KW, MM2, RPM
 from .common import (
     EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, out, present, save, say, targets,
 )
@@ -18,7 +18,6 @@ from .common import (
 NAME = "loop"
 FILES = ["loop.csv", "loop.png"]
 LINEAR_FILES = ["loop.mat", "loop.npz", "bode.png"]
-BAR, CC, GS = 1e5, 1e6, 1e3
 WINDOW_WORDS = {"spec": "[operating]", "default": "default"}
 OMEGA_WORDS = {"option": "--omega", "spec": "the spec's [operating] omega_max", "default": "default"}
 
@@ -95,13 +94,13 @@ def _verdict(r) -> str:
 
 
 def _command(r, value: float) -> str:
-    return f"{value:.6g} A" if r.command_name == "current" else f"{value * 1e6:.6g} mm²"
+    return f"{value:.6g} A" if r.command_name == "current" else f"{value / MM2:.6g} mm²"
 
 
 def show(r) -> None:
     w = r.inputs["omega"]
     boundary = (f"Ps = {r.inputs['suction'] / BAR:.6g} bar given" if "suction" in r.inputs
-                else f"inflow {r.inputs['inflow'] * GS:.6g} g/s")
+                else f"inflow {r.inputs['inflow'] / G_PER_S:.6g} g/s")
     table = Table(title=cell(f"{r.source.title}: crankcase loop at {w / RPM:.6g} rpm "
                              f"({OMEGA_WORDS.get(r.sources.get('omega'), 'given')}), "
                              f"{r.command_name} {_command(r, r.inputs[r.command_name])}, {boundary}"))
@@ -118,14 +117,14 @@ def show(r) -> None:
         row("swash angle θ", _deg(s.theta), "deg", f"window {math.degrees(lo):.4g}° to {math.degrees(hi):.4g}°")
         row("crankcase Pc", f"{s.crankcase / BAR:.6g}", "bar")
         row("suction Ps", f"{s.suction / BAR:.6g}", "bar", "a state of the loop" if len(s.y) > 3 else "given")
-        row("displacement", f"{s.displacement * CC:.6g}", "cm³/rev")
-        row("mean shaft torque", f"{s.mean_torque:.6g}", "N·m", f"indicated power {s.power / 1e3:.4g} kW")
+        row("displacement", f"{s.displacement / CM3:.6g}", "cm³/rev")
+        row("mean shaft torque", f"{s.mean_torque:.6g}", "N·m", f"indicated power {s.power / KW:.4g} kW")
         f = s.flows
-        row("blow-by / valve / bleed", " / ".join(f"{f[k] * GS:.5g}" for k in ("blow_by", "valve", "bleed")), "g/s",
-            f"into the crankcase, into it, out of it; balance {f['residual'] * GS:.2g} g/s")
+        row("blow-by / valve / bleed", " / ".join(f"{f[k] / G_PER_S:.5g}" for k in ("blow_by", "valve", "bleed")), "g/s",
+            f"into the crankcase, into it, out of it; balance {f['residual'] / G_PER_S:.2g} g/s")
         if f["draw"] is not None:
-            row("draw / inflow", f"{f['draw'] * GS:.5g} / {f['inflow'] * GS:.5g}", "g/s",
-                f"the cylinders' intake, the evaporator's; balance {f['suction_residual'] * GS:.2g} g/s")
+            row("draw / inflow", f"{f['draw'] / G_PER_S:.5g} / {f['inflow'] / G_PER_S:.5g}", "g/s",
+                f"the cylinders' intake, the evaporator's; balance {f['suction_residual'] / G_PER_S:.2g} g/s")
         for m in s.modes:
             lam = m.eigenvalue
             tau = "-" if m.time_constant is None else f"{m.time_constant:.4g} s"
@@ -142,7 +141,7 @@ def show(r) -> None:
     if r.step is not None:
         _show_step(r)
     if r.linear is not None:
-        gain = r.linear.dc_gain * CC
+        gain = r.linear.dc_gain / CM3
         say(f"linear model: {len(r.linear.state_space.states)} states ({', '.join(r.linear.state_space.states)}), "
             f"inputs {', '.join(r.linear.state_space.inputs)}; DC gain of the displacement "
             f"{gain:.5g} cm³/rev per {'A' if r.command_name == 'current' else 'm²'}")
@@ -164,7 +163,7 @@ def _show_sweep(r) -> None:
     lo, hi = r.window
     for sp in sw.speeds:
         vols = [v for b in sp.branches for v in b.outputs[b.stable, 3]]
-        span = "-" if not vols else f"{min(vols) * CC:.4g} to {max(vols) * CC:.4g}"
+        span = "-" if not vols else f"{min(vols) / CM3:.4g} to {max(vols) / CM3:.4g}"
         inside = [b.stable[(b.y[:, 0] >= lo) & (b.y[:, 0] <= hi)] for b in sp.branches]
         stable = any(v.size for v in inside) and all(bool(v.all()) for v in inside)
         speed = f"{sp.omega / RPM:.6g}" if sw.param != "omega" else "swept"
@@ -180,7 +179,7 @@ def _show_sweep(r) -> None:
         for x in sorted(specials, key=lambda s: (s.omega, s.param)):
             freq = "-" if x.frequency is None else f"{x.frequency / (2 * math.pi):.4g} Hz"
             table.add_row(x.type, f"{x.omega / RPM:.6g}", _shown(r, sw.param, x.param), _deg(x.y[0]),
-                          f"{x.y[2] / BAR:.6g}", f"{x.displacement * CC:.6g}", freq)
+                          f"{x.y[2] / BAR:.6g}", f"{x.displacement / CM3:.6g}", freq)
         out.print(table)
 
 
@@ -201,7 +200,7 @@ def _show_step(r) -> None:
     row("rise time 10-90 %", t(st.rise_time), "s", "of the displacement's change")
     row("settling time 2 %", t(st.settling_time), "s", "" if st.settling_time is not None else "not settled by the end")
     over = "-" if st.overshoot is None else ("0" if st.overshoot == 0.0 else f"{st.overshoot * 100:.3g}")
-    row("overshoot", over, "%", "" if not st.overshoot_volume else f"{st.overshoot_volume * CC:.3g} cm³/rev")
+    row("overshoot", over, "%", "" if not st.overshoot_volume else f"{st.overshoot_volume / CM3:.3g} cm³/rev")
     a, b = st.initial, st.target
     row("initial θ / Pc", f"{_deg(a.theta)} / {a.crankcase / BAR:.6g}", "deg / bar", "the steady state at U0")
     row("final θ / Pc", f"{_deg(st.final[0])} / {st.final[2] / BAR:.6g}", "deg / bar", "the run's last state")

@@ -10,7 +10,8 @@ import typer
 from rich.table import Table
 
 from ..api import defaults
-from ..model.parameters import PARAMETERS, RPM, VARIABLE
+from ..model.parameters import PARAMETERS, VARIABLE
+from ..model.units import RPM
 from .common import (
     JsonOpt, NoPlotOpt, OutOpt, SpecArgs, err, fmt, guarded, load_specs, out, present, save, show_table, targets,
 )

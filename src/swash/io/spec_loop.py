@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 
+from ..model.gas_cycle import piston_area
+from ..model.units import CM3
+
 ECV_FIELDS = ("set_point", "set_point_per_ampere", "band", "max_area", "current")
 """The fields of an electronic control valve; an orifice has `area` alone."""
 REGISTRY_NAMES = {("crankcase", "volume"): "crankcase_volume", ("crankcase", "temperature"): "crankcase_temperature",
@@ -40,13 +43,13 @@ def check_loop_tables(spec) -> None:
         raise ValueError("[crankcase] needs the top of the stroke to check its volume against: give "
                          "`operating.theta_max` or `stops.theta_max`")
     f = spec.followers
-    nar = f.n * math.pi * f.bore**2 / 4.0 * spec.r
+    nar = f.n * piston_area(f.bore) * spec.r
     for where, top in tops:
         swept = nar * math.tan(top)
         if not c.volume > swept:
-            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept * 1e6:.6g} cm^3 the "
+            raise ValueError(f"`crankcase.volume` must exceed the n a r tan(theta) = {swept / CM3:.6g} cm^3 the "
                              f"pistons take from the crankcase at `{where}` = {math.degrees(top):.6g} deg; "
-                             f"got {c.volume * 1e6:.6g} cm^3")
+                             f"got {c.volume / CM3:.6g} cm^3")
 
 
 def loop_design_fields(spec) -> dict:
@@ -61,3 +64,23 @@ def loop_design_fields(spec) -> dict:
     if s is not None:
         fields.update(suction_volume=s.volume, suction_temperature=s.temperature, inflow=s.inflow)
     return fields
+
+
+def loop_tables(d, written=None) -> dict:
+    """The [crankcase], [valve] and [suction_line] tables of a design (the inverse of
+    :func:`loop_design_fields`); the bleed as the template's [crankcase] gives it while its area is the design's."""
+    if not d.has_loop:
+        return {}
+    crankcase = {"volume": d.crankcase_volume, "temperature": d.crankcase_temperature, "gas_constant": d.gas_constant,
+                 "viscosity": d.viscosity, "piston_gap": d.piston_gap, "seal_length": d.seal_length}
+    if written is not None and written.bleed_diameter is not None and written.bleed == d.bleed_area:
+        crankcase["bleed_diameter"] = written.bleed_diameter
+    else:
+        crankcase["bleed_area"] = d.bleed_area
+    crankcase["discharge_coefficient"] = d.discharge_coefficient
+    own = ("area",) if d.valve == "orifice" else ECV_FIELDS
+    valve = {"kind": d.valve} | {key: getattr(d, "valve_area" if key == "area" else key) for key in own}
+    out = {"crankcase": crankcase, "valve": valve}
+    if d.has_suction_line:
+        out["suction_line"] = {"volume": d.suction_volume, "temperature": d.suction_temperature, "inflow": d.inflow}
+    return out

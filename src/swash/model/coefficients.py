@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .design import Design
+from .parameters import GAS_FIELDS as GAS_TABLE
 from .parameters import theta_limit
 
 if TYPE_CHECKING:
@@ -21,7 +22,7 @@ if TYPE_CHECKING:
 
 COLUMNS = ("mG", "rho", "r", "l", "delta", "c", "k", "theta_bar", "n", "mP", "moment", "friction_static")
 """The Design fields the coefficients are made of."""
-GAS_FIELDS = ("bore", "clearance", "kappa", "suction", "discharge", "crankcase")
+GAS_FIELDS = ("bore", *GAS_TABLE)
 """The further fields of a design with a gas cycle (with n and r, the gas moment's)."""
 
 

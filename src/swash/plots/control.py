@@ -7,13 +7,12 @@ import math
 
 import numpy as np
 
-from ..analyses.control import ControlResult
-from ..model.parameters import RPM
+from ..analyses.control import ControlResult, failure_words
+from ..model.gas_cycle import displacement
+from ..model.units import BAR, CM3, KW, RPM
 from .common import figure as new_figure
 from .common import plain
 
-BAR = 1e5
-CC = 1e6
 REACH = 0.35
 """Ps or Pd is drawn inside the axes when it lies within this fraction of the curves' Pc span
 of them; farther away an arrow at the edge names it (so that the curves keep the width)."""
@@ -24,9 +23,8 @@ def verdict_text(result: ControlResult) -> str:
     speeds = f"{e.omega_min / RPM:.6g}-{e.omega_max / RPM:.6g} rpm"
     if f is None:
         return f"controllable over {speeds}"
-    why = "fold" if f.reason == "fold" else "unreachable Pc"
-    return (f"not controllable over {speeds}: {why} at {f.speed / RPM:.6g} rpm "
-            f"(θ = {math.degrees(f.theta):.4g}°, Pc = {f.crankcase / BAR:.4g} bar)")
+    d = result.design
+    return f"not controllable over {speeds}: {failure_words(f.reason, f.speed, f.theta, f.crankcase, d.suction, d.discharge)}"
 
 
 def _segments(x, y, stable):
@@ -56,7 +54,7 @@ def figure(result: ControlResult):
     cmap = colormaps["viridis"]
     colors = [cmap(0.85 * i / max(len(curves) - 1, 1)) for i in range(len(curves))]
     for curve, color in zip(curves, colors):
-        pc, vol = curve.crankcase / BAR, curve.displacement * CC
+        pc, vol = curve.crankcase / BAR, curve.displacement / CM3
         if curve.band_half_width is not None:  # the friction band Pc ± ΔPc: the stroke holds inside it
             half = curve.band_half_width / BAR
             ax.fill_betweenx(vol, pc - half, pc + half, color=color, alpha=0.18, linewidth=0, zorder=1)
@@ -64,7 +62,7 @@ def figure(result: ControlResult):
             ax.plot(x, y, color=color, linestyle="-" if stable else "--", linewidth=1.9 if stable else 1.3)
     boundary, fail = result.boundary, result.failure
     if boundary is not None:
-        ax.plot(boundary.crankcase / BAR, boundary.displacement * CC, color="tab:red", linewidth=1.0, alpha=0.8,
+        ax.plot(boundary.crankcase / BAR, boundary.displacement / CM3, color="tab:red", linewidth=1.0, alpha=0.8,
                 zorder=4)
         ax.plot([fail.crankcase / BAR], [_cc(fail.theta, d)], marker="X", color="tab:red", markersize=9,
                 linestyle="none", zorder=6)
@@ -87,12 +85,12 @@ def figure(result: ControlResult):
     ax.set_title("crankcase pressure that holds each stroke", fontsize=10, y=1.0)
 
     torque = curves[0].torque if curves else np.empty(0)
-    vol0 = curves[0].displacement * CC if curves else np.empty(0)
+    vol0 = curves[0].displacement / CM3 if curves else np.empty(0)
     ax_t.plot(vol0, torque, color="k", linewidth=1.6)
     ax_t.set_ylabel("mean shaft torque [N·m]")
     ax_t.set_title("torque: the same at every speed (ideal cycle)", fontsize=9, y=1.0)
     for curve, color in zip(curves, colors):
-        ax_p.plot(curve.displacement * CC, curve.power / 1e3, color=color, linewidth=1.6)
+        ax_p.plot(curve.displacement / CM3, curve.power / KW, color=color, linewidth=1.6)
     ax_p.set_ylabel("indicated power [kW]")
     ax_p.set_xlabel("displacement [cm³/rev]")
     for a in (ax_t, ax_p):
@@ -132,7 +130,8 @@ def figure(result: ControlResult):
 
 
 def _cc(theta, d) -> float:
-    return float(d.n * math.pi * d.bore**2 / 4.0 * 2.0 * d.r * np.tan(theta) * CC)
+    """The displacement at θ in cm³/rev."""
+    return float(displacement(theta, d.n, d.bore, d.r) / CM3)
 
 
 def _angle_axis(ax, d) -> None:

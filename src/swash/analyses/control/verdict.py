@@ -9,6 +9,7 @@ import numpy as np
 
 from ...model import Design
 from ...model.parameters import PARAMETERS
+from ...model.units import BAR, RPM
 from ...numerics.roots import bracketed_roots
 from ..envelope import Envelope
 from ..results import Source, Table
@@ -28,6 +29,16 @@ class Failure:
     speed: float
     theta: float
     crankcase: float
+
+
+def failure_words(reason: str, speed: float, theta: float, crankcase: float, suction: float, discharge: float) -> str:
+    """Why a curve fails (one of :data:`REASONS`) at (ω, θ, Pc), in words and people's units."""
+    at = f"{speed / RPM:.6g} rpm (θ = {math.degrees(theta):.4g}°, Pc = {crankcase / BAR:.6g} bar)"
+    if reason == "fold":
+        return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"
+    side = "above Pd" if crankcase >= discharge else "below Ps"
+    which = "an edge of the friction band Pc ± ΔPc is" if reason == "band_unreachable" else "the needed Pc is"
+    return f"unreachable at {at}: {which} {side} ({suction / BAR:.4g}-{discharge / BAR:.4g} bar)"
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...model.loop import LoopSystem
-from ...model.parameters import PARAMETERS, RPM
+from ...model.parameters import PARAMETERS
+from ...model.units import RPM
 from ...numerics.linear import Mode, modes
 from ...numerics.roots import bracketed_roots
 from ...numerics.steady import steady_state
