@@ -127,6 +127,12 @@ EXPECTED = {
     "swash bifurcate configs/compressor_friction.toml --param crankcase --omega 3000rpm --theta 0deg:40deg "
     "--range 3bar:12bar --out out/pc-friction": [
         r"1 branch", "file out/pc-friction/branches.csv: branch,crankcase,theta,stable"],
+    "swash loop configs/compressor_loop_friction.toml --omega 3000rpm": [
+        r"STABLE", r"friction band θ .* 11\.88\d+ to 14\.58\d+"],
+    "swash loop configs/compressor_loop_friction.toml --sweep current:0A:1.2A --speeds 1000rpm,3000rpm,6000rpm "
+    "--out out/loop-friction": [
+        r"1 fold", "file out/loop-friction/loop.csv: branch,omega,current,theta,crankcase,suction,displacement,"
+                   "mean_torque,stable,edge"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
         r"fold curves .* 1 ", "file out/compressor-map/folds.csv: curve,crankcase,omega,theta"],
 }

@@ -125,6 +125,12 @@ def show(r) -> None:
         if f["draw"] is not None:
             row("draw / inflow", f"{f['draw'] / G_PER_S:.5g} / {f['inflow'] / G_PER_S:.5g}", "g/s",
                 f"the cylinders' intake, the evaporator's; balance {f['suction_residual'] / G_PER_S:.2g} g/s")
+        if r.band is not None:
+            lo_, hi_ = r.band[-1], r.band[1]
+            row("friction band θ", " to ".join("-" if x is None else _deg(x.theta) for x in (lo_, hi_)), "deg",
+                "where the plate may rest at this command: reached upstroking, destroking")
+            row("friction band", " to ".join("-" if x is None else f"{x.displacement / CM3:.6g}" for x in (lo_, hi_)),
+                "cm³/rev")
         for m in s.modes:
             lam = m.eigenvalue
             tau = "-" if m.time_constant is None else f"{m.time_constant:.4g} s"

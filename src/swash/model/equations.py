@@ -51,6 +51,15 @@ def follower_inertia(theta, d: Design):
     return follower_inertia_0(d) / np.cos(theta) ** 4
 
 
+def plate_inertia(theta, A, P0, order: int = 0):
+    """M2(θ) = A + 3 MP0 sec⁴θ (eq. 10) from the design's A and MP0; ``order`` 1 adds dM2/dθ = 12 MP0 sec⁴θ tanθ
+    (dry friction's term in θ'' divides by it)."""
+    tan = np.tan(theta)
+    sec4 = (1.0 + tan * tan) ** 2
+    m2 = A + 3.0 * P0 * sec4
+    return m2 if order == 0 else (m2, 12.0 * P0 * sec4 * tan)
+
+
 def inertia_M2(theta, d: Design):
     """M2(θ) = A + 3 MP(θ): the inertia on θ (eq. 10)."""
     return inertia_A(d) + 3.0 * follower_inertia(theta, d)

@@ -23,7 +23,7 @@ import numpy as np
 
 from .coefficients import Coefficients
 from .design import Design
-from .equations import eq10
+from .equations import eq10, plate_inertia
 from .gas import crankcase_slope
 from .gas_ripple import ScalarLoad, scalar_load
 
@@ -129,9 +129,7 @@ class PlateSystem:
     def inertia(self, t, y, idx):
         """(M2, dM2/dθ): M2(θ) = A + 3 MP0 sec⁴θ of eq. 10, and 12 MP0 sec⁴θ tan θ (dry friction's q'')."""
         c = self._coef(idx)
-        t_ = np.tan(y[:, 0])
-        sec4 = (1.0 + t_ * t_) ** 2
-        return c.A + 3.0 * c.P0 * sec4, 12.0 * c.P0 * sec4 * t_
+        return plate_inertia(y[:, 0], c.A, c.P0, order=1)
 
     @property
     def step_limit(self):
@@ -168,8 +166,7 @@ class PlateSystem:
 
     def _m2(self, rows, theta):
         c = self._coef(rows)
-        sec2 = 1.0 / np.cos(theta) ** 2
-        return c.A + 3.0 * c.P0 * sec2 * sec2
+        return plate_inertia(theta, c.A, c.P0)
 
     def _eq10(self, t, y, idx, jacobian: bool = True):
         """eq10 on the rows, the moment M plus the gas moment (averaged, or the cylinders' Fθ(φ(t), θ))."""

@@ -53,6 +53,28 @@ def _segments(x, y, stable):
         yield x[seg], y[seg], bool(stable[lo])
 
 
+def _band(ax, sp, factor: float, color) -> None:
+    """The friction band's edges at one speed, dotted, shaded between where each is one monotone branch."""
+    for e in sp.edges:
+        for b in e.branches:
+            ax.plot(b.param * factor, b.outputs[:, 3] / CM3, color=color, linestyle=":", linewidth=1.1)
+    if len(sp.edges) != 2 or not all(e.branches for e in sp.edges):
+        return
+    pairs = []
+    for e in sp.edges:  # each edge's longest stable run, where the plate rests
+        b = max(e.branches, key=lambda b: int(np.sum(b.stable)))
+        param, volume = b.param[b.stable], b.outputs[b.stable, 3] / CM3
+        order = np.argsort(param)
+        if len(order) < 2 or np.any(np.diff(param[order]) <= 0.0):
+            return
+        pairs.append((param[order], volume[order]))
+    (pu, xu), (pd, xd) = pairs
+    grid = np.linspace(max(pu[0], pd[0]), min(pu[-1], pd[-1]), 400)
+    if grid[-1] > grid[0]:
+        ax.fill_between(grid * factor, np.interp(grid, pu, xu), np.interp(grid, pd, xd), color=color, alpha=0.15,
+                        linewidth=0)
+
+
 def search_figure(r: LoopResult):
     """Left: the crankcase's net inflow N(θ) = blow-by + valve − bleed on the control curve (the plate at rest):
     each zero is a steady state; right: the crankcase pressure that holds each θ, with the steady states."""
@@ -121,6 +143,7 @@ def sweep_figure(r: LoopResult):
             if b.y.shape[1] > 3:
                 for xs, ys, stable in _segments(x, b.y[:, 3] / BAR, b.stable):
                     ax_p.plot(xs, ys, color=color, linestyle="-" if stable else "--", linewidth=1.0, alpha=0.55)
+        _band(ax, sp, factor, color)
     for s in sw.folds + sw.hopf:
         fold = s.type == "fold"
         style = {"marker": "o" if fold else "D", "color": "k" if fold else "tab:red", "markersize": 6 if fold else 7,
@@ -141,6 +164,9 @@ def sweep_figure(r: LoopResult):
     extra = [Line2D([], [], color="0.3", linestyle="--", label="unstable"),
              Line2D([], [], marker="o", color="k", linestyle="none", label="fold"),
              Line2D([], [], marker="D", color="tab:red", linestyle="none", label="Hopf (hunting)")]
+    if any(sp.edges for sp in sw.speeds):
+        extra.append(Line2D([], [], color="0.3", linestyle=":", label="friction band: upper edge destroking, "
+                                                                       "lower upstroking"))
     ax.legend(handles=handles + extra, fontsize=8, loc="best")
     ax.set_xlabel(label)
     ax.set_ylabel("displacement [cm³/rev]")

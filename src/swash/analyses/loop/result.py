@@ -14,7 +14,7 @@ from ..results import Source, Table
 from .linear import LinearModel, linear_model
 from .steady import LoopState, Scan, choose, steady_states
 from .step import StepResponse, step_response
-from .sweep import LoopSweep, characteristic
+from .sweep import LoopSweep, characteristic, edge_system
 
 STATUSES = ("stable", "unstable", "outside_window", "none")
 FLOW_KEYS = ("blow_by", "valve", "bleed", "draw", "inflow", "residual", "suction_residual")
@@ -54,6 +54,9 @@ class LoopResult:
     step: StepResponse | None = None
     linear: LinearModel | None = None
     scan: Scan | None = None
+    band: dict[int, LoopState | None] | None = None
+    """With [friction]: the band's edge states at the command (σ = +1 destroke, −1 upstroke; None where an edge
+    has no steady state), the strokes the plate may rest at; None without friction."""
 
     @property
     def command_name(self) -> str:
@@ -100,6 +103,7 @@ class LoopResult:
         doc["flows"] = state.get("flows", dict.fromkeys(FLOW_KEYS))
         doc["eigenvalues"] = state.get("eigenvalues", [])
         doc["stable"] = self.stable
+        doc["friction_band"] = None if self.band is None else _band_doc(self.band)
         doc["steady_states"] = [x.as_dict() for x in self.states]
         if self.sweep is not None:
             doc |= _sweep_doc(self.sweep)
@@ -125,7 +129,17 @@ class LoopResult:
         return {"loop.csv": Table(columns, rows)}
 
 
-POINT_COLUMNS = ("branch", "omega", "param", "theta", "crankcase", "suction", "displacement", "mean_torque", "stable")
+def _band_doc(band: dict[int, LoopState | None]) -> dict:
+    """[upstroke edge, destroke edge] of θ, Pc and the displacement at the command (None where one is missing)."""
+    def pair(key: str) -> list:
+        return [None if band[sign] is None else getattr(band[sign], key) for sign in (-1, 1)]
+
+    return {"theta": pair("theta"), "crankcase": pair("crankcase"), "displacement": pair("displacement")}
+
+
+POINT_COLUMNS = ("branch", "omega", "param", "theta", "crankcase", "suction", "displacement", "mean_torque", "stable",
+                 "edge")
+"""loop.csv with a sweep; ``edge`` 0 on the smooth characteristic, ±1 on the friction band's edges (σ)."""
 
 
 def _point(name: str, sp, b, k: int, i: int) -> dict:
@@ -136,14 +150,29 @@ def _point(name: str, sp, b, k: int, i: int) -> dict:
             "displacement": float(out[3]), "mean_torque": float(out[4]), "stable": bool(b.stable[k])}
 
 
-def _points(sweep: LoopSweep):
-    """Every point of every branch at every speed, branches numbered in turn."""
+def _points(sweep: LoopSweep, edges: bool = False):
+    """Every point of every branch at every speed, branches numbered in turn (``edges``: then those of the
+    friction band's edges, each point with its ``edge`` σ; 0 on the smooth characteristic)."""
     i = 0
     for sp in sweep.speeds:
-        for b in sp.branches:
-            for k in range(len(b.param)):
-                yield _point(sweep.param, sp, b, k, i)
-            i += 1
+        for sign, branches in [(0, sp.branches)] + ([(e.sign, e.branches) for e in sp.edges] if edges else []):
+            for b in branches:
+                for k in range(len(b.param)):
+                    yield _point(sweep.param, sp, b, k, i) | {"edge": sign}
+                i += 1
+
+
+def _edges_doc(sweep: LoopSweep) -> list[dict]:
+    """The friction band's edges: per speed and σ, the motion it carries and its points."""
+    out, i = [], sum(len(sp.branches) for sp in sweep.speeds)
+    for sp in sweep.speeds:
+        for e in sp.edges:
+            points = []
+            for b in e.branches:
+                points.extend(_point(sweep.param, sp, b, k, i) for k in range(len(b.param)))
+                i += 1
+            out.append({"sign": e.sign, "motion": e.motion, "omega": sp.omega, "points": points})
+    return out
 
 
 def _special_doc(s) -> dict:
@@ -157,11 +186,11 @@ def _sweep_doc(sweep: LoopSweep) -> dict:
     return {"sweep": {"param": sweep.param, "span": list(sweep.span), "speeds": [sp.omega for sp in sweep.speeds],
                       "notes": [n for sp in sweep.speeds for n in sp.notes]},
             "points": points, "folds": [_special_doc(s) for s in sweep.folds],
-            "hopf": [_special_doc(s) for s in sweep.hopf]}
+            "hopf": [_special_doc(s) for s in sweep.hopf], "band_edges": _edges_doc(sweep)}
 
 
 def _sweep_table(sweep: LoopSweep) -> Table:
-    rows = [[p[c] if c != "stable" else int(p[c]) for c in POINT_COLUMNS] for p in _points(sweep)]
+    rows = [[p[c] if c != "stable" else int(p[c]) for c in POINT_COLUMNS] for p in _points(sweep, edges=True)]
     return Table([c if c != "param" else sweep.param for c in POINT_COLUMNS], rows)
 
 
@@ -217,5 +246,10 @@ def loop_analysis(design: Design, omega: float, inputs: dict, window: tuple[floa
             stepped = got
     if linearize and choose(states) is not None:
         lin = linear_model(system, choose(states))
+    band = None
+    if design.friction_static:
+        band = {sign: choose(steady_states(edge_system(system, sign), window)[0]) for sign in (1, -1)}
+        notes.append("with [friction] the eigenvalues are those of the sliding plate: at rest inside the band it "
+                     "holds against any disturbance below the static moment")
     return LoopResult(design, source or Source(), omega, dict(system.values) | {"omega": omega}, window, states,
-                      message, tuple(notes), dict(sources or {}), swept, stepped, lin, kept[0])
+                      message, tuple(notes), dict(sources or {}), swept, stepped, lin, kept[0], band)

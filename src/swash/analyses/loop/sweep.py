@@ -9,6 +9,12 @@ there that no branch has reached is a seed of its own). On the way the folds (th
 two strokes for one command, the loop's hysteresis) and Hopf points (a complex pair crosses the
 imaginary axis: the loop starts to hunt) are located on the curve itself, and the corners where the
 valve shuts or opens fully, or the stroke crosses the no-flow angle, are points of the branch.
+
+With dry friction ([friction]) the plate rests wherever its net moment stays within ±M_s, so a command
+holds a band of strokes (docs/model.md#dry-friction). Its edges are the steady states of the loop whose
+plate carries a moment M + σ M_s, i.e. f = σ M_s: the plate slides down (destrokes) along σ = +1 and up
+(upstrokes) along σ = −1. A slow sweep of the command therefore traces one edge going up and the other
+coming down, whichever its stroke does: the loop's hysteresis band (:func:`band_edges`).
 """
 
 from __future__ import annotations
@@ -72,13 +78,29 @@ class LoopSpecial:
 
 
 @dataclass(frozen=True)
+class BandEdge:
+    """One edge of the friction band at one speed: the loop's steady states with f = σ M_s on the plate.
+    σ = +1 the plate follows while its stroke falls (``motion`` "destroke"), σ = −1 while it rises."""
+
+    sign: int
+    omega: float
+    branches: list[Branch]
+
+    @property
+    def motion(self) -> str:
+        return "destroke" if self.sign > 0 else "upstroke"
+
+
+@dataclass(frozen=True)
 class SpeedSweep:
-    """The characteristic at one speed: its branches, special points and what could not be done."""
+    """The characteristic at one speed: its branches, special points, the friction band's edges (none without
+    [friction]) and what could not be done."""
 
     omega: float
     branches: list[Branch]
     specials: list[LoopSpecial]
     notes: list[str] = field(default_factory=list)
+    edges: list[BandEdge] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -182,9 +204,36 @@ def _unique(specials: list[LoopSpecial]) -> list[LoopSpecial]:
     return out
 
 
+def edge_system(system: LoopSystem, sign: int) -> LoopSystem:
+    """The loop whose plate carries M + σ M_s: its steady states are the friction band's edge σ (module doc)."""
+    d = system.design
+    edge = LoopSystem(d.with_values(moment=d.moment + sign * d.friction_static), system.omega)
+    return edge.with_inputs(**system.values)
+
+
+def band_edges(system: LoopSystem, name: str, span: tuple[float, float],
+               window: tuple[float, float]) -> tuple[list[BandEdge], list[str]]:
+    """The two edges of the friction band along ``name`` at the system's speed, and what could not be traced."""
+    edges, notes = [], []
+    for sign in (1, -1):
+        got = trace_speed(edge_system(system, sign), name, span, window)
+        edges.append(BandEdge(sign, system.omega, got.branches))
+        notes.extend(f"{'destroke' if sign > 0 else 'upstroke'} edge of the friction band {n}" for n in got.notes)
+    return edges, notes
+
+
+def _speed(system: LoopSystem, name: str, span: tuple[float, float], window: tuple[float, float]) -> SpeedSweep:
+    """The characteristic at one speed, with the friction band's edges when the plate has [friction]."""
+    smooth = trace_speed(system, name, span, window)
+    if not system.design.friction_static:
+        return smooth
+    edges, notes = band_edges(system, name, span, window)
+    return SpeedSweep(smooth.omega, smooth.branches, smooth.specials, smooth.notes + notes, edges)
+
+
 def characteristic(system: LoopSystem, name: str, span: tuple[float, float], speeds: list[float],
                    window: tuple[float, float]) -> LoopSweep:
     """The characteristic along ``name`` at each of ``speeds`` (an ``omega`` sweep has one curve)."""
     if name == "omega":
-        return LoopSweep(name, span, [trace_speed(system.with_inputs(omega=span[0]), name, span, window)])
-    return LoopSweep(name, span, [trace_speed(system.with_inputs(omega=w), name, span, window) for w in speeds])
+        return LoopSweep(name, span, [_speed(system.with_inputs(omega=span[0]), name, span, window)])
+    return LoopSweep(name, span, [_speed(system.with_inputs(omega=w), name, span, window) for w in speeds])
