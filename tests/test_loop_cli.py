@@ -77,7 +77,7 @@ def test_a_characteristic_document_and_csv(tmp_path):
     with (tmp_path / "loop.csv").open() as fh:
         header = next(csv.reader(fh))
     assert header == ["branch", "omega", "current", "theta", "crankcase", "suction", "displacement", "mean_torque",
-                      "stable"]
+                      "stable", "edge"]
     assert not (tmp_path / "loop.png").exists()
 
 

@@ -118,8 +118,31 @@ def test_the_command_line_shows_the_band_and_refuses_a_step(tmp_path):
     assert header.split(",")[-1] == "edge"
     assert {row.split(",")[-1] for row in rows} == {"0", "1", "-1"}
     assert (out / "loop.png").stat().st_size > 0
-    step = _run("loop", str(path), "--step", "current:0.7A:0.85A", "--out", str(out))
-    assert step.exit_code == 2 and "--step with [friction]" in step.output and "Traceback" not in step.output
+    quasi = _run("loop", str(path), "--step", "current:0.7A:0.85A", "--plate", "quasi-static", "--out", str(out))
+    assert quasi.exit_code == 2 and "--plate quasi-static with [friction]" in quasi.output
+    assert "Traceback" not in quasi.output
+
+
+def test_a_step_sticks_inside_the_band_at_its_new_command(tmp_path):
+    """A step of the current: the plate holds at first while Pc moves, breaks loose, and sticks again inside the
+    band at the new current (its edges from loop --omega, checked above against the explicit edge), where Pc
+    settles at the held angle."""
+    path = CONFIGS / "compressor_loop_friction.toml"
+    done = _run("loop", str(path), "--omega", "3000rpm", "--step", "current:0.7A:0.85A", "--json", "--out",
+                str(tmp_path / "step"))
+    assert done.exit_code == 0, done.output
+    (doc,) = json.loads(done.stdout)
+    assert "the plate sticks at" in doc["step"]["message"]
+    lo, hi = _band_at(tmp_path, path, 0.85)
+    assert lo - 1e-9 <= doc["final"]["theta"] <= hi + 1e-9 and doc["final"]["theta_dot"] == 0.0
+
+
+def _band_at(tmp_path, path, current: float):
+    """The friction band's θ at ``current`` (a copy of the spec with that command)."""
+    spec = tmp_path / "at.toml"
+    spec.write_text(path.read_text().replace('current = "0.8 A"', f'current = "{current} A"'))
+    (doc,) = json.loads(_run("loop", str(spec), "--omega", "3000rpm", "--json", "--out", str(tmp_path / "at")).stdout)
+    return doc["friction_band"]["theta"]
 
 
 def test_without_friction_no_band(tmp_path):

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 import math
 
 import numpy as np
@@ -173,13 +174,36 @@ def test_loop_specs_and_others_run_apart():
     assert result.exit_code == 2 and "give them apart" in result.output
 
 
-@pytest.mark.parametrize("table, words", [
-    ('[friction]\nstatic = "3 N*m"\nkinetic = "2 N*m"\n', "[friction]: simulate's crankcase loop takes no [friction]"),
-    ('[stops]\ntheta_min = "2 deg"\ntheta_max = "40 deg"\n', "[stops]: simulate's crankcase loop takes no [stops]"),
-])
-def test_a_loop_with_stops_or_friction_is_refused(tmp_path, table, words):
+def test_a_loop_with_stops_is_refused(tmp_path):
     spec = tmp_path / "loop.toml"
-    spec.write_text(ECV.read_text(encoding="utf-8") + "\n" + table, encoding="utf-8")
+    spec.write_text(ECV.read_text(encoding="utf-8") + '\n[stops]\ntheta_min = "2 deg"\ntheta_max = "40 deg"\n',
+                    encoding="utf-8")
     result = _run(str(spec), "--omega", "3000rpm")
     assert result.exit_code == 2 and "Traceback" not in result.output
-    assert words in " ".join(result.output.split())
+    assert "[stops]: simulate's crankcase loop takes no [stops]" in " ".join(result.output.split())
+
+
+def _profile(tmp_path, points) -> Path:
+    path = tmp_path / "speed.csv"
+    path.write_text("t,rpm\n" + "".join(f"{t},{rpm}\n" for t, rpm in points))
+    return path
+
+
+def test_a_loop_with_friction_comes_to_rest_inside_its_band(tmp_path):
+    """The friction loop starts from its steady state at 600 rpm (13.60°), held there; a jump to 6000 rpm, whose
+    band is 10.7° to 13.5°, pulls it loose, and it sticks again inside that band (loop --omega 6000rpm's
+    friction_band, whose edges the loop tests check against the explicit edge), while Pc goes on to its balance
+    at the held angle."""
+    spec = CONFIGS / "compressor_loop_friction.toml"
+    done = _run(str(spec), "--omega-profile", str(_profile(tmp_path, [(0, 600), (0.5, 600), (0.5001, 6000),
+                                                                     (30, 6000)])),
+                "--t-end", "30s", "--json", "--out", str(tmp_path / "out"))
+    assert done.exit_code == 0, done.output
+    (row,) = json.loads(done.stdout)
+    assert row["friction_holds"] and row["friction_holds"][0]["t_start"] == 0.0  # held from the start
+    band = CliRunner().invoke(make_app(("loop",)), ["loop", str(spec), "--omega", "6000rpm", "--json", "--out",
+                                                    str(tmp_path / "band")])
+    lo, hi = json.loads(band.stdout)[0]["friction_band"]["theta"]
+    last = row["friction_holds"][-1]
+    assert last["t_end"] == pytest.approx(30.0) and lo - 1e-9 <= row["final_theta"] <= hi + 1e-9
+    assert row["final_theta"] == last["theta"] and len(row["friction_holds"]) >= 2

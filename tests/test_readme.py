@@ -131,7 +131,7 @@ EXPECTED = {
         r"STABLE", r"friction band θ .* 11\.88\d+ to 14\.58\d+"],
     "swash loop configs/compressor_loop_friction.toml --sweep current:0A:1.2A --speeds 1000rpm,3000rpm,6000rpm "
     "--out out/loop-friction": [
-        r"1 fold", "file out/loop-friction/loop.csv: branch,omega,current,theta,crankcase,suction,displacement,"
+        r"fold +│ 6000 +│ 0\.950", "file out/loop-friction/loop.csv: branch,omega,current,theta,crankcase,suction,displacement,"
                    "mean_torque,stable,edge"],
     "swash map configs/compressor.toml --x crankcase:4bar:9bar --y omega:0rpm:9000rpm --out out/compressor-map": [
         r"fold curves .* 1 ", "file out/compressor-map/folds.csv: curve,crankcase,omega,theta"],

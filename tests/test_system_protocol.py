@@ -207,3 +207,92 @@ def test_the_linear_model_against_central_differences():
     slowest = modes(lin.A)[0]
     assert slowest.eigenvalue == max(np.linalg.eigvals(lin.A), key=lambda v: v.real)
     assert slowest.damping_ratio == pytest.approx(-slowest.eigenvalue.real / abs(slowest.eigenvalue), rel=1e-15)
+
+
+# -- dry friction on a system with more states than its mechanical pair ------------------------------
+
+@dataclass(frozen=True)
+class RubbingToy(Toy):
+    """The toy with dry friction on θ: its inertia J for the friction term; while the plate sticks, the load
+    ℓ goes on lagging."""
+
+    def inertia(self, t, y, idx):
+        return np.full(len(y), self.J), np.zeros(len(y))
+
+
+def _held_oracle(toy: Toy, Ms: float, Mk: float, y0, t_end: float):
+    """Stick intervals of the toy by solve_ivp with events, mode by mode, written independently: sliding with
+    sign s (θ'' gets −s M_k/J, until θ' = 0), stuck (θ' = 0, θ held, ℓ integrated, until |N| = M_s, with
+    N = −N(θ) + ℓ + F cos Ωt the moment at rest)."""
+    t, y = 0.0, np.array(y0, dtype=float)
+    s = math.copysign(1.0, y[1]) if y[1] else 0.0
+    holds = []
+
+    def net(tt, th, load):
+        return -toy.N(th) + load + toy.F * np.cos(toy.Omega * tt)
+
+    def lag(tt, th, load):
+        return (toy.gain * (toy.theta_ref - th) - load) / toy.tau
+
+    while t < t_end:
+        if s == 0.0:
+            th = y[0]
+            if abs(net(t, th, y[2])) > Ms:
+                s = math.copysign(1.0, net(t, th, y[2]))
+                continue
+
+            def loose(tt, z):
+                return abs(net(tt, th, z[0])) - Ms
+
+            loose.terminal, loose.direction = True, 1
+            sol = solve_ivp(lambda tt, z: [lag(tt, th, z[0])], (t, t_end), [y[2]], method="DOP853", rtol=1e-13,
+                            atol=1e-15, events=loose)
+            t1 = sol.t_events[0][0] if sol.status == 1 else t_end
+            load = sol.y_events[0][0][0] if sol.status == 1 else sol.y[0, -1]
+            holds.append((t, t1, th))
+            t, y = t1, np.array([th, 0.0, load])
+            s = math.copysign(1.0, net(t, th, load)) if sol.status == 1 else 0.0
+            if sol.status != 1:
+                break
+            continue
+
+        def rhs(tt, z, s=s):
+            return [z[1], (-toy.c * z[1] + net(tt, z[0], z[2]) - s * Mk) / toy.J, lag(tt, z[0], z[2])]
+
+        def turn(tt, z, s=s):
+            return z[1] if tt > t else s
+
+        turn.terminal, turn.direction = True, -s
+        sol = solve_ivp(rhs, (t, t_end), y, method="DOP853", rtol=1e-13, atol=1e-15, events=turn)
+        if sol.status != 1:
+            break
+        t, y = sol.t_events[0][0], np.array(sol.y_events[0][0])
+        y[1] = 0.0
+        N = net(t, y[0], y[2])
+        s = 0.0 if abs(N) <= Ms else math.copysign(1.0, N)
+    return holds
+
+
+@pytest.mark.parametrize("method", ["dop853", "rodas"])
+def test_a_held_plate_lets_its_load_go_on(method):
+    """The plate sticks while ℓ lags on, and breaks loose where |N| reaches M_s: the holds of the batch
+    integrator (both steppers) against the mode-by-mode solve_ivp above. A hold's end is an event located on
+    the dense output at rtol 1e-10, so both ends agree to 1e-7 s (the load's rate times the error of ℓ)."""
+    toy = RubbingToy(F=0.3, Omega=6.0, theta_ref=0.5)
+    Ms, Mk, t_end = 0.12, 0.08, 2.5
+    y0 = [0.35, 0.0, 0.0]
+    expected = _held_oracle(toy, Ms, Mk, y0, t_end)
+    assert len(expected) >= 3  # sticks, slips, sticks again: the case this test is about
+    from swash.numerics.friction import Friction
+
+    run = integrate_batch(toy, (0.0, t_end), np.array([y0]), np.linspace(0.0, t_end, 401), rtol=1e-10,
+                          atol=1e-12, method=method, friction=Friction(Ms, Mk))
+    got = [(a, b, q) for _, a, b, q in run.holds]
+    assert len(got) == len(expected)
+    for (a, b, q), (a0, b0, q0) in zip(got, expected):
+        assert a == pytest.approx(a0, abs=1e-7) and b == pytest.approx(b0, abs=1e-7)
+        assert q == pytest.approx(q0, abs=1e-8)
+    # the load moved while the plate was held: the run's samples inside the first hold
+    a, b, q = got[0]
+    inside = (run.t > a + 1e-3) & (run.t < b - 1e-3)
+    assert np.ptp(run.y[0, 0, inside]) == 0.0 and np.ptp(run.y[0, 2, inside]) > 1e-3

@@ -120,8 +120,9 @@ def loop_system(d: Design, profile: SpeedProfile):
 def integrate_loop_runs(designs: list[Design], di: np.ndarray, y0: list[np.ndarray], profile: SpeedProfile,
                         t_eval: np.ndarray, rtol: float, atol: float, progress):
     """Every loop run by RODAS (module doc), one batch per design, merged in run order; the states of a design
-    without a suction line padded with NaN to the widest. The loop takes no stops and no dry friction: a row
-    held at rest would hold its pressures too."""
+    without a suction line padded with NaN to the widest. The loop takes no stops; with [friction] the plate
+    sticks and slips while the crankcase goes on (:mod:`swash.numerics.friction`)."""
+    from ..numerics.friction import Friction
     from ..numerics.integrate import integrate_batch
     from .simulation_batch import merge
 
@@ -138,7 +139,8 @@ def integrate_loop_runs(designs: list[Design], di: np.ndarray, y0: list[np.ndarr
         top = at_start.top()
         res = integrate_batch(system, (0.0, float(t_eval[-1])), start, t_eval, rtol=rtol, atol=atol * scale,
                               q_limit=(np.zeros(len(rows)), np.full(len(rows), top)),
-                              progress=progress if len(keys) == 1 else None, method="rodas")
+                              progress=progress if len(keys) == 1 else None, method="rodas",
+                              friction=Friction(d.friction_static, d.friction_kinetic) if d.friction_static else None)
         parts.append((rows, _padded(res, width)))
     return merge(parts, len(y0))
 

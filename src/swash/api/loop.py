@@ -168,11 +168,10 @@ def loop(specs, omega=None, sweep=None, speeds=None, step=None, t_end=None, plat
                 name = _input(d, name, "--step")
                 a, b = _united(a, "--step (U0)", name), _united(b, "--step (U1)", name)
                 _checked_pair(d, name, a, b, "--step")
-                if d.friction_static:
-                    raise InputError("--step with [friction]: a plate held by dry friction would hold the "
-                                     "crankcase's pressures with it in the loop's integrator; the friction band's "
-                                     "edges are in --sweep and the steady state; drop the [friction] table for the "
-                                     "smooth step response")
+                if plate == "quasi-static" and d.friction_static:
+                    raise InputError("--plate quasi-static with [friction]: a plate held by dry friction is not in "
+                                     "balance at every instant; drop --plate (the dynamic plate sticks and slips) or "
+                                     "the [friction] table")
                 stepped = StepRequest(name, a, b, duration, plate or "dynamic")
         jobs.append((item, d, w_used, w_source, inputs, (env.theta_min, env.theta_max), swept, stepped))
     out = []

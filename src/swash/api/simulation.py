@@ -311,11 +311,10 @@ def _loop_runs(items, designs, windows, omega0: float, angles, theta_dot0: float
     starts = []
     for item, d, window in zip(items, designs, windows):
         with about(item):
-            held = ("[stops]" if isinstance(item, Spec) and item.stop_limits() is not None else
-                    "[friction]" if d.has_friction else None)
-            if held is not None:
-                raise InputError(f"{held}: simulate's crankcase loop takes no {held} table yet (a plate held at rest "
-                                 "would hold Pc with it); drop it, or [crankcase] for a run at a fixed gas.crankcase")
+            if isinstance(item, Spec) and item.stop_limits() is not None:
+                raise InputError("[stops]: simulate's crankcase loop takes no [stops] table yet (a plate resting on a "
+                                 "stop would hold Pc with it); drop it, or [crankcase] for a run at a fixed "
+                                 "gas.crankcase")
             top = LoopSystem(d, omega0).top()
             for a in angles or []:
                 if a >= top:

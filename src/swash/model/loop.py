@@ -33,7 +33,7 @@ from .crankcase import (
     STATE_KEYS, blow_by, command_of, crankcase_rate, loop_of, orifice_flow, suction_draw, suction_rate, valve_area,
 )
 from .design import Design
-from .equations import eq10
+from .equations import eq10, plate_inertia
 from .gas import GasCycle, displacement, mean_torque, valve_events
 from .gas_load import cycle_of
 from .loop_cycle import cycle_means, is_float, no_flow_angle
@@ -190,6 +190,10 @@ class LoopSystem:
                  0.0, False)
         sec2 = means.sec2
         return e.acceleration * (self.A + 3.0 * self.P0 * sec2 * sec2) / (self.nar * sec2)
+
+    def inertia(self, t, y, idx):
+        """(M2, dM2/dθ) of the plate (eq. 10), for dry friction on (θ, θ') (:mod:`swash.numerics.friction`)."""
+        return plate_inertia(np.atleast_2d(np.asarray(y, dtype=float))[:, 0], self.A, self.P0, order=1)
 
     def means(self, theta, ps, partials: bool = False):
         """The cycle's means at (θ, Ps) (:func:`~swash.model.loop_cycle.cycle_means`), without their partials unless

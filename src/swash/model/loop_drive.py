@@ -44,6 +44,10 @@ class DrivenLoop:
     def jac(self, t, y, idx):
         return self._rows(t, y)[1]
 
+    def inertia(self, t, y, idx):
+        """The plate's (M2, dM2/dθ), for dry friction (:meth:`LoopSystem.inertia`)."""
+        return self.system.inertia(t, y, idx)
+
     def dfdt(self, t, y, idx):
         """∂f/∂t = ∂f/∂ω · dω/dt."""
         rate = np.broadcast_to(np.asarray(self.speed.rate(t), dtype=float), (len(y),))

@@ -8,6 +8,11 @@ step ending there) the net moment at rest N = M2 · q''(t, (q, 0)) without frict
 off with s = sign(N); |N| > M_s and it reverses with s = sign(N). A reversal with M_k = 0 does
 not change the right-hand side, so it does not end the step either. Rows resting on a stop
 leave it when N points away from it by more than M_s. Nothing here knows the swash plate.
+
+A system with states beyond the pair (a crankcase pressure, say) keeps integrating them while the
+pair is held: the row stays free with (q', q'') set to 0 (``held``), and the release, M_s − |N| turning
+negative, is located on each step's dense output like a reversal. A system of the pair alone is
+frozen whole while it sticks (its rest probed like a rest on a stop, :mod:`.events`).
 """
 
 from __future__ import annotations
@@ -36,9 +41,12 @@ class WithFriction:
         if np.any(self.static < 0.0) or np.any(self.kinetic < 0.0) or np.any(self.kinetic > self.static):
             raise ValueError("friction needs 0 <= kinetic <= static")
         self.slide = np.zeros(m)
+        self.held = np.zeros(m, dtype=bool)
+        self.hold_states = len(system.states) > 2
+        """Whether a held row goes on integrating its other states (module doc)."""
         self.states = system.states
         self.autonomous = getattr(system, "autonomous", False)
-        self.dfdt = getattr(system, "dfdt", None)
+        self.dfdt = None if getattr(system, "dfdt", None) is None else self._dfdt
         self.step_limit = getattr(system, "step_limit", None)
 
     def _term(self, t, y, idx):
@@ -50,11 +58,18 @@ class WithFriction:
     def rhs(self, t, y, idx):
         out = np.array(self.free.rhs(t, y, idx), dtype=float)
         out[:, 1] += self._term(t, y, idx)[0]
+        out[self.held[idx], :2] = 0.0
         return out
 
     def jac(self, t, y, idx):
         out = np.array(self.free.jac(t, y, idx), dtype=float)
         out[:, 1, 0] += self._term(t, y, idx)[1]
+        out[self.held[idx], :2] = 0.0
+        return out
+
+    def _dfdt(self, t, y, idx):
+        out = np.array(self.free.dfdt(t, y, idx), dtype=float)
+        out[self.held[idx], :2] = 0.0
         return out
 
     def net_moment(self, t, y, idx):
@@ -75,6 +90,19 @@ class FrictionEvents:
         """(trajectory, t_start, t_end, q): where and how long a row stuck by friction."""
         self.reversal_log: list[tuple[int, float, float]] = []
         """(trajectory, t, q): where q' passed through 0 without sticking."""
+        self.hold_start, self.hold_q = np.zeros(len(y0)), np.zeros(len(y0))
+        """When and where each held row (a system with more states) came to rest."""
+
+    def _hold(self, idx) -> None:
+        """Rows idx stick: frozen whole (the pair alone), or held with their other states going on."""
+        b = self.b
+        self.s.slide[idx] = 0.0
+        if not self.s.hold_states:
+            b.events.stick(idx, 0.0)
+            return
+        self.s.held[idx] = True
+        self.hold_start[idx], self.hold_q[idx] = b.t[idx], b.y[idx, 0]
+        b.f[idx] = b.call(b.t[idx], b.y[idx], idx)
 
     def start(self, every: np.ndarray) -> None:
         """Rows at rest that the static moment holds stick; the others slide off in the direction of N."""
@@ -85,20 +113,72 @@ class FrictionEvents:
         N = self.s.net_moment(b.t[rest], b.y[rest], rest)
         held = np.abs(N) <= self.s.static[rest]
         self.s.slide[rest] = np.where(held, 0.0, np.sign(N))
-        ev.stick(rest[held], 0.0)
+        self._hold(rest[held])
         moving = rest[~held]
         if moving.size:
             b.f[moving] = b.call(b.t[moving], b.y[moving], moving)
+
+    def locate_release(self, idx, t, h, F, y_old, interpolate) -> tuple[np.ndarray, np.ndarray]:
+        """Positions in idx of held rows whose step takes |N| past M_s, and x in (0, 1] of the first time
+        (N on the dense output of every state)."""
+        from .events import _narrow, _nodes, _refine
+
+        rows = np.flatnonzero(self.s.held[idx])
+        if rows.size == 0:
+            return rows, np.empty(0)
+
+        def gap(sub):
+            def g(x):
+                y = interpolate(F[:, :, sub, None], y_old[:, sub, None], x[None])  # (d, j, n)
+                n = x.shape[1]
+                states = np.moveaxis(y, 0, -1).reshape(-1, y.shape[0])
+                times = (t[sub, None] + x * h[sub, None]).ravel()
+                N = self.s.net_moment(times, states, np.repeat(idx[sub], n)).reshape(x.shape)
+                return self.s.static[idx[sub], None] - np.abs(N)
+            return g
+
+        x = _nodes(np.zeros(rows.size), np.ones(rows.size))
+        g = gap(rows)(x)
+        hit = (g < 0).any(axis=1)
+        if not hit.any():
+            return rows[hit], np.empty(0)
+        left, right = _narrow(x[hit], g[hit], 0.0)
+        return rows[hit], _refine(gap(rows[hit]), left, right)
+
+    def pin(self, idx, y_new) -> None:
+        """Held rows of idx end their step where they were held, q' = 0, to the last bit (the stepper's linear
+        algebra leaves rounding there)."""
+        held = self.s.held[idx]
+        if held.any():
+            y_new[held, 0] = self.hold_q[idx[held]]
+            y_new[held, 1] = 0.0
+
+    def let_go(self, idx, t, y) -> None:
+        """Held rows idx slide off at times t, states y (their step ended there) in the direction of N."""
+        b, s = self.b, self.s
+        b.t[idx], b.y[idx] = t, y
+        b.y[idx, 1] = 0.0
+        s.held[idx] = False
+        s.slide[idx] = np.sign(s.net_moment(b.t[idx], b.y[idx], idx))
+        self.holds += [(int(i), float(a), float(t_), float(q)) for i, a, t_, q in
+                       zip(idx, self.hold_start[idx], t, b.y[idx, 0])]
+        b.f[idx] = b.call(b.t[idx], b.y[idx], idx)
+
+    def close_held(self, idx, t_end) -> None:
+        """Log the holds of rows idx still held at the end of their run."""
+        held = idx[self.s.held[idx]]
+        self.holds += [(int(i), float(self.hold_start[i]), float(t_end), float(self.b.y[i, 0])) for i in held]
 
     def may_reverse(self, idx, h, y, f, y_new, f_new) -> np.ndarray:
         """Rows idx whose accepted step may take q' through 0: sliding rows with friction whose q' changes
         sign, or comes within the step's reach h |q''| of 0 at either end."""
         rows = self.active[idx] & (self.s.slide[idx] != 0.0)
+        held = self.s.held[idx]
         if not rows.any():
-            return rows
+            return held
         s = self.s.slide[idx]
         reach = h * np.maximum(np.abs(f[:, 1]), np.abs(f_new[:, 1]))
-        return rows & ((s * y_new[:, 1] <= reach) | (s * y[:, 1] <= reach))
+        return held | (rows & ((s * y_new[:, 1] <= reach) | (s * y[:, 1] <= reach)))
 
     def locate(self, idx, Fv, v_old, interpolate, near) -> tuple[np.ndarray, np.ndarray]:
         """Positions in idx of the steps in which s q' turns negative, and x in (0, 1] of the first time."""
@@ -137,8 +217,7 @@ class FrictionEvents:
         b.y[idx, 1] = 0.0
         N = self.s.net_moment(b.t[idx], b.y[idx], idx)
         stick = np.abs(N) <= self.s.static[idx]
-        self.s.slide[idx[stick]] = 0.0
-        b.events.stick(idx[stick], 0.0)
+        self._hold(idx[stick])
         moving = idx[~stick]
         if moving.size:
             b.f[moving] = b.call(b.t[moving], b.y[moving], moving)

@@ -238,6 +238,8 @@ class _Batch:
 
         The dense output is built only for steps that pass a sample time or may cross a
         stop or the limit (:meth:`StopEvents.may_cross`)."""
+        if self.friction is not None:
+            self.friction.pin(idx, y_new)
         self.t[idx], self.y[idx], self.f[idx] = t_new, y_new, f_new
         sampled = np.searchsorted(self.t_eval, t_new, side="right") > self.next_out[idx]
         near = self.events.may_cross(idx, t_new - t, y, f, y_new, f_new)
@@ -257,6 +259,7 @@ class _Batch:
         t_stop = t_new.copy()
         t_stop[crossed] = np.minimum(t[crossed] + x * h[crossed], t_new[crossed])
         reversed_ = self._reversals(idx, t, h, F, y_old, turning, t_stop)
+        released = self._releases(idx, t, h, F, y_old, t_stop)
 
         def values(rows, counts, tk):
             u = (tk - np.repeat(t[rows], counts)) / np.repeat(h[rows], counts)
@@ -268,6 +271,9 @@ class _Batch:
             crossed, x = crossed[~np.isin(crossed, reversed_)], x[~np.isin(crossed, reversed_)]
             u = (t_stop[reversed_] - t[reversed_]) / h[reversed_]
             self.friction.handle(idx[reversed_], t_stop[reversed_], interpolate(F[:, :, reversed_], y_old[:, reversed_], u).T)
+        if released.size:
+            u = (t_stop[released] - t[released]) / h[released]
+            self.friction.let_go(idx[released], t_stop[released], interpolate(F[:, :, released], y_old[:, released], u).T)
         if crossed.size:
             y_event = interpolate(F[:, :, crossed], y_old[:, crossed], x).T
             self.events.handle(idx[crossed], t_stop[crossed], y_event)
@@ -288,6 +294,16 @@ class _Batch:
         ends = self.friction.decide(idx[rows], t_rev, y_rev)
         rows = rows[ends]
         t_stop[rows] = t_rev[ends]
+        return rows
+
+    def _releases(self, idx, t, h, F, y_old, t_stop):
+        """The positions (in idx) of held rows whose step ends where the net moment breaks loose (dry friction
+        on a system with more states than the pair, :mod:`.friction`); t_stop is moved there."""
+        if self.friction is None or not self.friction.s.hold_states:
+            return np.empty(0, dtype=int)
+        rows, x = self.friction.locate_release(idx, t, h, F, y_old, self.method.interpolate)
+        if rows.size:
+            t_stop[rows] = np.minimum(t[rows] + x * h[rows], t_stop[rows])
         return rows
 
     def sample(self, idx, t_stop, values):
@@ -318,6 +334,8 @@ class _Batch:
     def _finish(self, idx):
         """Rows idx reached t_end."""
         self.events.finish(idx, self.t_end)
+        if self.friction is not None:
+            self.friction.close_held(idx, self.t_end)
         self.running[idx] = False
 
     def _fail(self, idx):

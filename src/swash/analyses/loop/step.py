@@ -11,7 +11,11 @@ Figures of the displacement D(t) against the change ΔD = D1 − D0 to the stead
 10-90 % rise time t90 − t10 (first crossings), the 2 % settling time (the last time |D − D1| exceeds
 0.02 |ΔD|; none when it still does at the end), and the overshoot, the largest excursion beyond D1 in
 the direction of the change, over |ΔD| (and in m³/rev). The final state of the run is set against the
-steady state at U1, found by Newton from it.
+steady state at U1, found by Newton from it. With [friction] the plate sticks and slips (dry friction on
+the stiff stepper, :mod:`swash.numerics.friction`: while it sticks the crankcase goes on) and comes to
+rest inside the band, on or past the edge its motion reached: the figures are against that rest, and the
+final state is set against the edge's steady state at U1 (the destroke edge when the displacement fell,
+the upstroke edge when it rose).
 """
 
 from __future__ import annotations
@@ -21,9 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...model.loop import LoopSystem
+from ...numerics.friction import Friction
 from ...numerics.integrate import integrate_batch
 from ...numerics.system import QuasiStatic
 from .steady import LoopState, choose, polish, state_scale, steady_states
+from .sweep import edge_system
 
 PLATES = ("dynamic", "quasi-static")
 SAMPLES = {"dynamic": 2001, "quasi-static": 801}
@@ -119,9 +125,11 @@ def step_response(system: LoopSystem, param: str, start: float, stop: float, win
     t = np.linspace(0.0, t_end, SAMPLES[plate])
     scale = state_scale(system)
     scale[1] = max(abs(m.eigenvalue) for m in initial.modes)
+    d = system.design
+    friction = Friction(d.friction_static, d.friction_kinetic) if d.friction_static else None
     if plate == "dynamic":
         run = integrate_batch(after, (0.0, t_end), initial.y[None, :], t, rtol=RTOL, atol=RTOL * ATOL_SCALE * scale,
-                              method="rodas")
+                              method="rodas", friction=friction)
         y = run.y[0].T
         final = run.y_final[0]
     else:
@@ -133,10 +141,16 @@ def step_response(system: LoopSystem, param: str, start: float, stop: float, win
     outputs = after.output(0.0, y, None)
     if not run.success:
         return f"the integration failed: {run.message[0]}"
-    target = polish(after, final, window)
-    x1 = outputs[-1, 3] if target is None else target.displacement
+    if friction is None:
+        target = polish(after, final, window)
+    else:  # the band's edge the motion reached (sweep.band_edges); the plate may stick short of it or past it
+        target = polish(edge_system(after, 1 if outputs[-1, 3] < initial.displacement else -1), final, window)
+    x1 = outputs[-1, 3] if target is None or friction is not None else target.displacement
     rise, settle, over, over_volume = step_figures(t, outputs[:, 3], initial.displacement, x1)
     status, message = "ok", f"{param} from {start:.6g} to {stop:.6g} at t = 0, {plate} plate, {t_end:.4g} s"
+    if friction is not None and run.holds:
+        message += (f"; the plate sticks at θ = {np.degrees(final[0]):.5g}° from t = {run.holds[-1][1]:.4g} s (the figures "
+                    "are against that rest)")
     if target is None:
         status, message = "unsettled", message + "; no steady state at the end of the run (the figures are against " \
                                                  "its last state)"
