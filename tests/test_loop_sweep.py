@@ -69,16 +69,17 @@ def test_a_fold_against_brentq_on_the_determinant():
 def _fsolve_state(d, w, guess):
     lp, gas = loop_of(d), cycle_of(d)
 
-    def residual(x):
-        theta, pc, ps = x[0], x[1] * 1e5, x[2] * 1e5
+    def residual(x):  # in ln Ps: fsolve's full steps keep Ps > 0 (outside the cycle the model is NaN)
+        theta, pc, ps = x[0], x[1] * 1e5, math.exp(x[2]) * 1e5
         g = replace(gas, suction=ps)
         return [float(static_moment(theta, w, d.with_values(crankcase=pc, suction=ps))) / 10.0,
                 float(crankcase_rate(theta, 0.0, pc, ps, d.current, g, lp)[0]) / 1e5,
                 float(suction_rate(theta, pc, ps, w, d.inflow, g, lp)[0]) / 1e5]
 
-    x, _, ok, msg = fsolve(residual, np.asarray(guess) / [1.0, 1e5, 1e5], xtol=1e-13, full_output=True)
+    start = [guess[0], guess[1] / 1e5, math.log(guess[2] / 1e5)]
+    x, _, ok, msg = fsolve(residual, np.asarray(start), xtol=1e-13, full_output=True)
     assert np.max(np.abs(residual(x))) <= 1e-10, msg  # (fsolve may call a root it started at "no progress")
-    return x * [1.0, 1e5, 1e5]
+    return np.array([x[0], x[1] * 1e5, math.exp(x[2]) * 1e5])
 
 
 def test_a_hopf_point_against_brentq_on_the_real_part():

@@ -4,7 +4,7 @@ The crankcase gas is fed by the blow-by past the pistons and by the control valv
 discharge, and drained by the bleed orifice to suction. Flows are signed: blow-by and valve
 positive into the crankcase, bleed positive from the crankcase to suction. SI units,
 absolute pressures; every function broadcasts over its arguments and the fields of
-:class:`CrankcaseLoop` and :class:`~swash.model.gas.GasCycle`.
+:class:`CrankcaseLoop` and :class:`~swash.model.gas_cycle.GasCycle`.
 
 API:
 
@@ -33,8 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .design import Design
-from .gas import GasCycle
-from .loop_cycle import CycleMeans, cycle_means, is_float, pick
+from .gas_cycle import GasCycle, is_float, pick, volume_per_tan
+from .loop_cycle import CycleMeans, cycle_means
 
 Array = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -307,15 +307,10 @@ def _valve_area(one: bool, valve: str, u, ps, a_max, p0, gain, band) -> tuple:
     return area, pick(inside, -a_max * gain / band, 0.0), pick(inside, -a_max / band, 0.0)
 
 
-def _nar(gas: GasCycle):
-    """n a r: the crankcase volume the pistons take per unit of tanθ."""
-    n, bore, r = _fields(gas.n, gas.bore, gas.r)[1]
-    return n * math.pi * bore * bore / 4.0 * r
-
-
 def crankcase_volume(theta: ArrayLike, gas: GasCycle, loop: CrankcaseLoop) -> Array:
     """Vc(θ) = Vc0 − n a r tanθ: cylinders and crankcase hold a fixed total."""
-    return np.asarray(loop.volume, dtype=float) - _nar(gas) * np.tan(np.asarray(theta, dtype=float))
+    n, bore, r = _fields(gas.n, gas.bore, gas.r)[1]
+    return np.asarray(loop.volume, dtype=float) - volume_per_tan(n, bore, r) * np.tan(np.asarray(theta, dtype=float))
 
 
 def suction_draw(theta: ArrayLike, suction: ArrayLike, omega: ArrayLike, gas: GasCycle,
@@ -346,7 +341,8 @@ def _complete(one: bool, rate, partials: dict) -> tuple:
 def crankcase_rate(theta: ArrayLike, theta_dot: ArrayLike, crankcase: ArrayLike, suction: ArrayLike,
                    command: ArrayLike, gas: GasCycle, loop: CrankcaseLoop,
                    means: CycleMeans | None = None) -> tuple[Array, dict[str, Array]]:
-    """dPc/dt = (R Tc/Vc)(ṁ_bb + ṁ_v − ṁ_b) + (Pc/Vc) n a r sec²θ θ', and its partials (STATE_KEYS).
+    """dPc/dt = (R Tc/Vc)(ṁ_bb + ṁ_v − ṁ_b) + (Pc/Vc) n a r sec²θ θ', and its partials (STATE_KEYS); n a r tanθ
+    and n a r sec²θ are n Δ and n Δ' of the cycle's stroke.
 
     ṁ_v through the valve from Pd, ṁ_b through the bleed to Ps, both at Tc with the cycle's κ; ``means`` the
     cycle's at (θ, Ps) when the caller has them. Plain numbers give floats, anything else arrays.
@@ -359,9 +355,9 @@ def crankcase_rate(theta: ArrayLike, theta_dot: ArrayLike, crankcase: ArrayLike,
     area, area_u, area_ps = _valve_area(one, loop.valve, u, ps, *valve)
     unit_v, _, dv_pc = _orifice(one, pd, pc, 1.0, cd, kap, R, T)  # per unit area
     bleed, db_pc, db_ps = _orifice(one, pc, ps, a_b, cd, kap, R, T)
-    nar = _nar(gas)
-    swept_rate = nar * m.sec2
-    vc = vc0 - nar * m.tan
+    n = _fields(gas.n)[1][0]
+    swept_rate = n * m.ddelta  # n a r sec²θ: dVc/dθ = −swept_rate
+    vc = vc0 - n * m.delta  # Vc0 − n a r tanθ (crankcase_volume)
     RT = R * T
     rate = (RT * (bb["value"] + area * unit_v - bleed) + pc * swept_rate * td) / vc
     return _complete(one and is_float(m.tan), rate, {

@@ -56,6 +56,7 @@ from .gas_cycle import (
     pressure_slope,
     stroke,
     travel,
+    valve_pieces,
 )
 
 Array = NDArray[np.float64]
@@ -102,9 +103,8 @@ def displacement(theta: ArrayLike, gas: GasCycle) -> Array:
 
 
 def no_flow_angle(gas: GasCycle) -> Array:
-    """The θ below which no valve opens: V1 = V4, i.e. tanθ = (V4 − V0)/(2 a r)."""
-    c = constants(gas)
-    return np.arctan(c.swept / (2.0 * c.ar))
+    """The θ below which no valve opens: V1 = V4, i.e. tanθ = (V4 − V0)/(2 a r) (:func:`gas_cycle.no_flow_angle`)."""
+    return gas_cycle.no_flow_angle(constants(gas))
 
 
 def valve_events(theta: ArrayLike, gas: GasCycle) -> ValveEvents:
@@ -231,7 +231,8 @@ def _polytropic_mean(length_e, u_e, length_c, u_c, w: Array, f_e: Array, f_c: Ar
 
 def _constant_pieces(c: Constants, x_s: Array, x_d: Array) -> Array:
     """(1/2π) ∫ p (1 + sin ψ) dψ over suction (Ps from x_s to π) and discharge (Pd from x_d to 2π)."""
-    return (c.Ps * (np.pi - x_s + np.sin(x_s)) + c.Pd * (TWO_PI - x_d + np.sin(x_d))) / TWO_PI
+    on_suction, on_discharge = valve_pieces(x_s, x_d, np.sin)
+    return c.Ps * on_suction + c.Pd * on_discharge
 
 
 def _in_chunks(fn, theta: ArrayLike, gas: GasCycle):

@@ -3,7 +3,10 @@
 Every gas path takes its pieces from here: P* and the averaged moment (``gas``), the load of all
 cylinders over a revolution, its harmonics and φ-slopes (``gas_ripple``), and the plain-float
 forcing of the ODE right-hand sides (``gas_ripple.ScalarLoad``). The pistons' geometry is here
-too: :func:`piston_area`, :func:`piston_stroke` and :func:`displacement`, for any design with a bore.
+too: :func:`piston_area`, :func:`piston_stroke`, :func:`displacement` (with its θ-slope) and
+:func:`volume_per_tan` (n a r), for any design with a bore. The crankcase loop's cycle means
+(``loop_cycle``) take every formula from here too, in plain floats for one state: :func:`is_float`
+tells the float paths, :func:`pick` chooses between regimes (``if`` for one value, ``where`` for arrays).
 
 Conventions as in ``gas``: x = ψ + π/2 is the angle past TDC, u = 1 + sin ψ = 2 sin²(x/2) and
 V = V0 + Δ u with Δ = a r tanθ; 0 ≤ θ < π/2, SI units, absolute pressures.
@@ -11,7 +14,9 @@ V = V0 + Δ u with Δ = a r tanθ; 0 ≤ θ < π/2, SI units, absolute pressures
 - :func:`constants`: the design's constants, among them V4 − V0 = V0 expm1(ln(Pd/Ps)/κ) and
   ρ = V0/V4 (one definition for arrays and, :func:`scalar_constants`, for plain floats).
 - :func:`stroke`: what depends on θ alone: Δ, V1 = V0 + 2Δ, whether gas flows (u_s = (V4 − V0)/Δ
-  < 2) and the valve events x_s, x_d of :func:`opening_angles`.
+  < 2) and the valve events x_s, x_d of :func:`opening_angles` (floats or arrays); :func:`no_flow_angle`;
+  :func:`valve_pieces`, the means of u over suction and discharge. A state outside the cycle (Ps ≤ 0,
+  Ps > Pd, θ past 90°) gives NaN in floats, never a domain error or a complex number.
 - :func:`polytrope`, :func:`pressure`, :func:`pressure_slope`: on a polytrope p = p_ref (V_ref/V)^κ,
   with (p_ref, V_ref) = (Pd, V0) while the volume grows (re-expansion) and, while it shrinks
   (compression), (Ps, V1) with flow or (Pd, V0) without; the valves clip p to [Ps, Pd].
@@ -25,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from operator import attrgetter
 from typing import NamedTuple
 
 import numpy as np
@@ -59,7 +65,7 @@ class GasCycle:
 
     def values(self) -> tuple:
         """The fields in the order of :data:`CYCLE_FIELDS`."""
-        return tuple(getattr(self, name) for name in CYCLE_FIELDS)
+        return _cycle_values(self)
 
     @property
     def is_scalar(self) -> bool:
@@ -67,10 +73,30 @@ class GasCycle:
         return all(is_scalar(v) for v in self.values())
 
 
+_PLAIN = (float, int)
+_TRUTH = (bool, np.bool_)
+
+
+def is_float(*values) -> bool:
+    """Whether every value is one plain number (a Python float or int, numpy's float64 too): the float
+    paths, which take ``math`` and ``if``, dispatch on it."""
+    for v in values:
+        if type(v) is not float and not isinstance(v, _PLAIN):
+            return False
+    return True
+
+
 def is_scalar(value) -> bool:
     """Whether ``value`` is one number (a Python or numpy scalar, or a 0-d array); plain floats and
     ints are told apart without numpy (the dispatch of plain-float paths)."""
-    return isinstance(value, (float, int)) or np.ndim(value) == 0
+    return is_float(value) or np.ndim(value) == 0
+
+
+def pick(condition, a, b):
+    """a where ``condition``, else b: Python's choice for one value, numpy's ``where`` for arrays."""
+    if type(condition) is bool or isinstance(condition, _TRUTH):
+        return a if condition else b
+    return np.where(condition, a, b)
 
 
 def piston_area(bore):
@@ -89,8 +115,21 @@ def displacement(theta, n, bore, r):
     return n * piston_area(bore) * piston_stroke(theta, r)
 
 
+def displacement_slope(theta, n, bore, r):
+    """d(n a s)/dθ = 2 n a r sec²θ, the θ-derivative of :func:`displacement` (arrays)."""
+    tan = np.tan(theta)
+    return 2.0 * volume_per_tan(n, bore, r) * (1.0 + tan * tan)
+
+
+def volume_per_tan(n, bore, r):
+    """n a r: the volume the n pistons take from the crankcase per unit of tanθ (Vc = Vc0 − n a r tanθ;
+    ∂M_gas/∂Pc = −n a r sec²θ), floats or arrays."""
+    return n * piston_area(bore) * r
+
+
 CYCLE_FIELDS = tuple(f.name for f in fields(GasCycle))
 """The design fields a gas cycle is made of (also the names of the Design's fields)."""
+_cycle_values = attrgetter(*CYCLE_FIELDS)
 
 
 class Constants(NamedTuple):
@@ -111,7 +150,10 @@ class Constants(NamedTuple):
 
 def _derive(n, bore, r, V0, kappa, Ps, Pd, xp) -> Constants:
     """The constants from the fields, with ``xp`` numpy (arrays) or math (floats); expm1 keeps
-    Pd ≈ Ps accurate."""
+    Pd ≈ Ps accurate. In floats a state outside the cycle (Ps ≤ 0 or Ps > Pd: a trial step of the
+    loop's stepper) gives NaN constants, as numpy's log gives for Ps < 0, never a domain error."""
+    if xp is math and not Pd >= Ps > 0.0:
+        Ps = Pd = math.nan
     log_ratio = xp.log(Pd / Ps)
     return Constants(n, piston_area(bore) * r, V0, kappa, Ps, Pd,
                      V0 * xp.expm1(log_ratio / kappa), xp.exp(-log_ratio / kappa))
@@ -124,7 +166,12 @@ def constants(gas: GasCycle) -> Constants:
 
 def scalar_constants(gas: GasCycle) -> Constants:
     """The constants of one design as Python floats (for plain-float paths)."""
-    return _derive(*(float(v) for v in gas.values()), xp=math)
+    return _derive(*map(float, gas.values()), xp=math)
+
+
+def no_flow_angle(c: Constants):
+    """θ_nf = atan((V4 − V0)/(2 a r)): below it V1 < V4 and no valve opens (floats for float constants)."""
+    return (math.atan if type(c.ar) is float else np.arctan)(c.swept / (2.0 * c.ar))
 
 
 def opening_angles(half, rho, sqrt, atan2):
@@ -163,20 +210,22 @@ class Stroke(NamedTuple):
 
 def stroke(theta: ArrayLike, c: Constants) -> Stroke:
     """The valve events and the compression's reference state at θ, in closed form; gas flows
-    iff u_s = (V4 − V0)/Δ < 2 (with Pd = Ps at θ = 0 too: u_s = 0)."""
-    tan = np.tan(np.asarray(theta, dtype=float))
+    iff u_s = (V4 − V0)/Δ < 2 (with Pd = Ps at θ = 0 too: u_s = 0). Plain floats for a float θ and
+    float constants (:func:`scalar_constants`), else arrays. NaN constants (a state outside the
+    cycle) count as flowing, so that the NaN reaches every figure."""
+    one = is_float(theta, c.V0)
+    xp = math if one else np
+    tan = math.tan(theta) if one else np.tan(np.asarray(theta, dtype=float))
     sec2 = 1.0 + tan * tan
     delta = c.ar * tan
     stroked = delta > 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u_s = np.where(stroked, c.swept / np.where(stroked, delta, 1.0), np.where(c.swept > 0.0, np.inf, 0.0))
-    flows = u_s < 2.0
-    half = np.where(flows, u_s / 2.0, 0.0)
-    x_s, x_d = opening_angles(half, c.rho, np.sqrt, np.arctan2)
+    u_s = pick(stroked, c.swept / pick(stroked, delta, 1.0), pick(c.swept > 0.0, math.inf, 0.0))
+    flows = not u_s >= 2.0 if one else np.logical_not(u_s >= 2.0)
+    half = pick(flows, u_s / 2.0, 0.0)
+    x_s, x_d = opening_angles(half, c.rho, xp.sqrt, xp.atan2)
     V1 = c.V0 + 2.0 * delta
-    return Stroke(tan, sec2, delta, c.ar * sec2, V1, flows, half, np.where(flows, x_s, np.pi),
-                  np.where(flows, x_d, TWO_PI), np.where(flows, c.Ps, c.Pd), np.where(flows, V1, c.V0),
-                  np.where(flows, 2.0 / V1, 0.0))
+    return Stroke(tan, sec2, delta, c.ar * sec2, V1, flows, half, pick(flows, x_s, math.pi), pick(flows, x_d, TWO_PI),
+                  pick(flows, c.Ps, c.Pd), pick(flows, V1, c.V0), pick(flows, 2.0 / V1, 0.0))
 
 
 def scalar_flows(delta: float, swept: float) -> bool:
@@ -216,6 +265,13 @@ def pressure_slope(p: Array, u: Array, V: Array, rate, kappa, ddelta) -> Array:
     slope *= p
     slope *= kappa * ddelta
     return slope
+
+
+def valve_pieces(x_s, x_d, sin) -> tuple:
+    """((1/2π) ∫ u dx over suction [x_s, π], the same over discharge [x_d, 2π]) with u = 1 − cos x:
+    ((π − x_s + sin x_s)/2π, (2π − x_d + sin x_d)/2π), the weights of Ps and Pd in P* (``sin``: numpy's
+    or math's)."""
+    return (math.pi - x_s + sin(x_s)) / TWO_PI, (TWO_PI - x_d + sin(x_d)) / TWO_PI
 
 
 def travel(x: Array) -> Array:

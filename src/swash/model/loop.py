@@ -34,9 +34,10 @@ from .crankcase import (
 )
 from .design import Design
 from .equations import eq10
-from .gas import GasCycle, displacement, mean_torque, valve_events
+from .gas import displacement, mean_torque
+from .gas_cycle import GasCycle, constants, displacement_slope, is_float, stroke, volume_per_tan
 from .gas_load import cycle_of
-from .loop_cycle import cycle_means, is_float, no_flow_angle
+from .loop_cycle import cycle_means, no_flow_angle
 
 OUTPUTS = ("theta", "crankcase", "suction", "displacement", "torque")
 COMMANDS = {"ecv": "current", "orifice": "area"}
@@ -54,7 +55,7 @@ class Evaluation:
 
 def _floats(gas: GasCycle) -> GasCycle:
     """The gas cycle of one design with plain float fields (the float path of the kernels)."""
-    return GasCycle(*(float(v) for v in (gas.n, gas.bore, gas.r, gas.clearance, gas.kappa, gas.suction, gas.discharge)))
+    return GasCycle(*(float(v) for v in gas.values()))
 
 
 def _matrix(tables: list[dict], keys: tuple[str, ...], batch: int | None) -> np.ndarray:
@@ -73,16 +74,14 @@ def mean_torque_partials(theta, gas) -> tuple[np.ndarray, np.ndarray]:
     w = W/(V1 − V4) = Ps L E: ∂W/∂θ = w · 2 a r sec²θ and ∂W/∂Ps = V1 w/(κ Ps) − (V1 − V4)
     (V4 = V0 (Pd/Ps)^(1/κ) falls like −V4/(κ Ps)); both 0 without flow.
     """
-    ev = valve_events(theta, gas)
-    n, kap, ps = (np.asarray(v, dtype=float) for v in (gas.n, gas.kappa, gas.suction))
-    swept = ev.V1 - ev.V4
-    flows = ev.flows & (swept > 0.0)
-    per_volume = np.where(flows, 2.0 * math.pi * mean_torque(theta, gas) / (n * np.where(flows, swept, 1.0)), 0.0)
-    sec2 = 1.0 / np.cos(np.asarray(theta, dtype=float)) ** 2
-    ar = gas.area * np.asarray(gas.r, dtype=float)
-    d_theta = per_volume * 2.0 * ar * sec2
-    d_suction = np.where(flows, ev.V1 * per_volume / (kap * ps) - swept, 0.0)
-    return n * d_theta / (2.0 * math.pi), n * d_suction / (2.0 * math.pi)
+    c = constants(gas)
+    st = stroke(theta, c)
+    swept = st.V1 - (c.V0 + c.swept)  # V1 − V4
+    flows = st.flows & (swept > 0.0)
+    per_volume = np.where(flows, 2.0 * math.pi * mean_torque(theta, gas) / (c.n * np.where(flows, swept, 1.0)), 0.0)
+    d_theta = per_volume * 2.0 * st.ddelta
+    d_suction = np.where(flows, st.V1 * per_volume / (c.kappa * c.Ps) - swept, 0.0)
+    return c.n * d_theta / (2.0 * math.pi), c.n * d_suction / (2.0 * math.pi)
 
 
 class LoopSystem:
@@ -103,7 +102,7 @@ class LoopSystem:
         self.inputs = (self.command_name, "omega", "inflow" if self.suction_line else "suction")
         A, Bd, P0 = inertia_terms(design.mG, design.rho, design.r, design.l, design.delta, design.n, design.mP)
         self.A, self.Bd, self.P0 = float(A), float(Bd), float(P0)
-        self.nar = design.n * float(self.gas.area) * design.r
+        self.nar = volume_per_tan(self.gas.n, self.gas.bore, self.gas.r)
         given = {self.command_name: command_of(design) if command is None else command, "omega": omega,
                  "suction": design.suction if suction is None else suction,
                  "inflow": design.inflow if inflow is None else inflow}
@@ -323,7 +322,7 @@ class LoopSystem:
         C = np.zeros((len(y), len(OUTPUTS), len(self.states)))
         C[:, 0, 0] = 1.0
         C[:, 1, 2] = 1.0
-        C[:, 3, 0] = 2.0 * self.nar / np.cos(y[:, 0]) ** 2
+        C[:, 3, 0] = displacement_slope(y[:, 0], self.gas.n, self.gas.bore, self.gas.r)
         C[:, 4, 0] = torque_theta
         if self.suction_line:
             C[:, 2, 3] = 1.0
