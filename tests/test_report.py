@@ -40,7 +40,7 @@ SAMPLES = "300"
 
 # the factor from SI to each unit a page shows, written out here (not taken from swash)
 FACTORS = {"": 1.0, "deg": 180.0 / math.pi, "rpm": 30.0 / math.pi, "bar": 1e-5, "cm3": 1e6, "mm": 1e3, "kW": 1e-3,
-           "%": 100.0, "deg/bar": 180.0 / math.pi * 1e5}
+           "%": 100.0, "deg/bar": 180.0 / math.pi * 1e5, "mm2": 1e6, "g/s": 1e3, "Hz": 0.5 / math.pi}
 EVERY_SECTION = ["design", "stability", "run-up", "assumptions"]
 GAS_SECTIONS = ["control", "cycle", "ripple"]
 
@@ -141,13 +141,15 @@ def test_one_page_per_spec_and_an_index_written_though_a_design_fails(reported):
 
 def test_json_is_a_list_with_stable_keys(reported):
     keys = {"file", "name", "html", "passed", "envelope_passed", "controllable", "envelope", "check", "dal",
-            "special_points", "control", "operating_point", "cycle", "ripple", "run_up", "tolerance", "commands"}
+            "special_points", "control", "operating_point", "cycle", "ripple", "loop", "run_up", "tolerance", "commands"}
     docs = reported["docs"]
     assert [set(d) for d in docs] == [keys, keys]
     gas, plain = docs
     assert gas["name"] == "A/C compressor, 7 pistons" and plain["name"] == HOSTILE_NAME
     assert gas["controllable"] is True and plain["controllable"] is None and plain["control"] is None
     assert gas["ripple"]["status"] == "stable" and plain["ripple"] is None
+    assert gas["loop"] is None and plain["loop"] is None  # no [crankcase]: no loop section, no `swash loop` line
+    assert not any(line.startswith("swash loop") for d in docs for line in d["commands"].values())
     assert plain["envelope_passed"] is False and plain["check"]["reason"] == "leaves_window"
     assert gas["tolerance"]["samples"] == plain["tolerance"]["samples"] == int(SAMPLES)
     assert sorted(plain["tolerance"]["ranking"]) == ["k", "l"] and plain["tolerance"]["fail_fraction"] == 1.0
@@ -162,7 +164,7 @@ def test_page_parses_and_has_every_section_in_order(reported, index, sections):
     html, root = page(reported, index)
     assert html.startswith("<!DOCTYPE html>")
     ids = [s.attrs.get("id") for s in root.find_all("section")]
-    order = ["design", "stability", "control", "cycle", "ripple", "run-up", "tolerance", "assumptions"]
+    order = ["design", "stability", "control", "cycle", "ripple", "loop", "run-up", "tolerance", "assumptions"]
     assert ids == [s for s in order if s in sections]
     header = root.find_all("header")[0]
     facts = header.content()
@@ -186,6 +188,7 @@ def test_page_parses_and_has_every_section_in_order(reported, index, sections):
         assert symbol in derived
     if index == 0:
         assert "displacement at θ_max = 26.5°" in derived and "150.4" in derived
+    assert "docs/model.md#the-crankcase-loop" not in root.find_all("table", id="model-notes")[0].content()
 
 
 @pytest.mark.parametrize("index, figures", [(0, ["bifurcate", "control", "cycle", "ripple", "run-up", "tolerance"]),

@@ -17,6 +17,10 @@ agree by construction. The choices, all written on the page under "What was assu
   the cylinders' pulses, shot from the averaged equilibrium, with its Floquet multipliers (about
   30 ms; no time simulation). Its stability is the section's verdict, shown there and in the
   index; it is not part of the page's verdict (the envelope check and controllability).
+- With [crankcase] (the crankcase loop): `swash loop`'s steady state at ω_max, the control
+  characteristic along the valve command at five speeds and a destroke and an upstroke step of the
+  command between two levels read off the characteristic (:mod:`.report_loop` says how). Its
+  verdict (the steady state stable, or hunting) is the section's, not the page's.
 - The **run-up** is a linear ramp from ω_min to ω_max lasting as long as `simulate`'s
   whole-run ramp (20 settling times at ω_max), then held at ω_max for `simulate`'s default five
   settling times, from the check's θ(ω_min) (θ̄ when there is none), with the averaged gas
@@ -123,6 +127,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
         control_result = page.control()
         cycle_result, operating = page.cycle(c["theta_at_max"])
         orbit = page.ripple()
+    loop_runs = page.loop() if d.has_loop else None
     run_up = page.run_up(c["theta_at_min"])
     tolerance_result = page.tolerance(texts, samples, seed, distribution)
     page.choices.append(("figures", "the commands' own figures, embedded as PNG at 100 dpi"))
@@ -132,7 +137,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     inputs = Inputs(source=source, design=d, written=spec.written if isinstance(spec, Spec) else None, spec=spec,
                     envelope=env, dal=dal_row, check=checked, diagram=diagram, run_up=run_up, commands=page.commands,
                     choices=page.choices, control=control_result, operating=operating, cycle=cycle_result,
-                    ripple=orbit, tolerance=tolerance_result, figures=page.figures)
+                    ripple=orbit, tolerance=tolerance_result, loop=loop_runs, figures=page.figures)
     return Report(source, name, render(inputs, __version__, date), inputs.passed, document(inputs))
 
 

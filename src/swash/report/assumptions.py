@@ -40,10 +40,29 @@ MODEL_NOTES = [
     ("Periodic orbits and Floquet stability", "docs/model.md#periodic-orbits-and-floquet-stability",
      "The ripple is the T = 2π/(nω)-periodic orbit under the pulses, by shooting (Newton on the map over one "
      "period, the monodromy matrix beside it); stable when every Floquet multiplier has |μ| < 1."),
+    ("The crankcase loop", "docs/model.md#the-crankcase-loop",
+     "Pc a state: blow-by past the pistons and the control valve feed the crankcase, the bleed drains it to "
+     "suction; ideal gas at fixed temperatures."),
+    ("The loop as a system", "docs/model.md#the-loop-as-a-system",
+     "States θ, θ', Pc (and Ps with a suction line); the valve command (ECV current or orifice area) the input; "
+     "the plate feels the averaged gas moment."),
+    ("Steady states of the loop", "docs/model.md#steady-states-of-the-loop",
+     "The crankcase's mass balance scanned over the whole stroke on the control curve, every root polished by "
+     "Newton; stable when every eigenvalue lies in the left half-plane."),
+    ("The control characteristic", "docs/model.md#the-control-characteristic",
+     "Steady states along the command by pseudo-arclength continuation, folds and Hopf points located on the curve."),
+    ("Step responses", "docs/model.md#step-responses",
+     "From the steady state at U0 the command jumps to U1; RODAS with the exact Jacobian; 10-90 % rise, 2 % "
+     "settling and overshoot of the displacement."),
+    ("Limits of the loop", "docs/model.md#limits-of-the-loop",
+     "Ideal gas (Z ≈ 0.88 for R1234yf at 6.5 bar), no heat exchange, averaged laminar leak, one Cd, a "
+     "quasi-static linear ECV."),
 ]
 """The sections of the model notes a report rests on: (title, where, what it says in one line)."""
 GAS_NOTES = {"Gas forces", "Equilibria with gas", "The control curve", "The cycle forcing in time",
              "Periodic orbits and Floquet stability"}
+LOOP_NOTES = {"The crankcase loop", "The loop as a system", "Steady states of the loop", "The control characteristic",
+              "Step responses", "Limits of the loop"}
 
 
 def assumptions_section(inputs: Inputs) -> Section:
@@ -53,7 +72,7 @@ def assumptions_section(inputs: Inputs) -> Section:
     notes = Grid("The model notes behind this page (docs/model.md in the swash source tree)",
                  ["section", "where", "in short"], left=3, id="model-notes")
     for title, where, text in MODEL_NOTES:
-        if title in GAS_NOTES and not inputs.has_gas:
+        if (title in GAS_NOTES and not inputs.has_gas) or (title in LOOP_NOTES and inputs.loop is None):
             continue
         notes.rows.append([title, Markup("<code>{}</code>").format(where), text])
     s.blocks.append(notes)

@@ -5,7 +5,7 @@ Each section is built from the `--json` document of the command that makes it, s
 page shows exactly what the command prints: every number is a :func:`~.page.num` that names
 its command line (by key) and its path in that command's document. Figures are the
 commands' own plot functions, embedded as PNG. One module per section (design, stability,
-control, cycle, ripple, run_up, tolerance, assumptions); what they share is in :mod:`.common`.
+control, cycle, ripple, loop, run_up, tolerance, assumptions); what they share is in :mod:`.common`.
 """
 
 from __future__ import annotations
@@ -13,17 +13,18 @@ from __future__ import annotations
 from markupsafe import Markup
 
 from .assumptions import assumptions_section
-from .common import Inputs, OperatingPoint, check_failure, control_failure, envelope_text, pc_span
+from .common import Inputs, LoopRuns, OperatingPoint, check_failure, control_failure, envelope_text, pc_span
 from .control import control_section
 from .cycle import cycle_section
 from .design import design_section
+from .loop import loop_section
 from .page import Page, badge
 from .ripple import RIPPLE_KEYS, ripple_section
 from .run_up import run_up_section
 from .stability import stability_section
 from .tolerance import tolerance_section
 
-__all__ = ["Inputs", "OperatingPoint", "build_page", "check_failure", "control_failure", "document", "verdict_line"]
+__all__ = ["Inputs", "LoopRuns", "OperatingPoint", "build_page", "check_failure", "control_failure", "document", "verdict_line"]
 
 
 def verdict_line(inputs: Inputs) -> list[Markup]:
@@ -54,6 +55,8 @@ def build_page(inputs: Inputs, version: str, date: str) -> Page:
         sections["cycle"] = cycle_section(inputs)
     if inputs.ripple is not None:
         sections["ripple"] = ripple_section(inputs)
+    if inputs.loop is not None:
+        sections["loop"] = loop_section(inputs)
     sections["run-up"] = run_up_section(inputs)
     if inputs.tolerance is not None:
         sections["tolerance"] = tolerance_section(inputs)
@@ -80,6 +83,7 @@ def document(inputs: Inputs) -> dict:
         "operating_point": None,
         "cycle": None,
         "ripple": None,
+        "loop": None,
         "run_up": None,
         "tolerance": None,
     }
@@ -101,6 +105,8 @@ def document(inputs: Inputs) -> dict:
     if inputs.ripple is not None:
         r = inputs.ripple.as_dict()
         out["ripple"] = {key: r[key] for key in RIPPLE_KEYS}
+    if inputs.loop is not None:
+        out["loop"] = loop_document(inputs.loop)
     r = inputs.run_up.as_dict()
     out["run_up"] = {key: r[key] for key in ("omega_profile", "t_end", "theta0", "final_theta", "equilibrium", "settled",
                                              "on_tracked_branch", "branch_lost_speed", "overshoot", "settling_time",
@@ -111,4 +117,21 @@ def document(inputs: Inputs) -> dict:
                             "fail_fraction": t["fail_fraction"], "fail_ci": t["fail_ci"],
                             "ranking": [row["field"] for row in t["sensitivity"]]}
     out["commands"] = {key: command.line for key, command in inputs.commands.items()}
+    return out
+
+
+def loop_document(runs: LoopRuns) -> dict:
+    """The loop's numbers in the report's --json: those of `swash loop --json` for the steady state, the
+    characteristic's special points, the step levels and each step's figures."""
+    steady, sweep = runs.steady.as_dict(), runs.sweep.as_dict()
+    out = {key: steady[key] for key in ("omega", "command_name", "command", "status", "stable", "message", "theta",
+                                        "crankcase", "suction", "displacement", "eigenvalues")}
+    out |= {"speeds": sweep["sweep"]["speeds"], "span": sweep["sweep"]["span"], "folds": sweep["folds"],
+            "hopf": sweep["hopf"], "level_points": None, "destroke": None, "upstroke": None}
+    if runs.levels is not None:
+        out["level_points"] = [sweep["points"][i]["param"] for i in runs.levels]
+        for key, result in (("destroke", runs.destroke), ("upstroke", runs.upstroke)):
+            d = result.as_dict()
+            out[key] = None if d.get("step") is None else \
+                {k: d[k] for k in ("step", "rise_time", "settling_time", "overshoot", "overshoot_volume", "final")}
     return out

@@ -30,6 +30,20 @@ class OperatingPoint:
     why: str
 
 
+@dataclass(frozen=True)
+class LoopRuns:
+    """The crankcase loop's section: the results of `swash.api.loop` (their ``as_dict()`` is `swash loop
+    --json`) for the steady state at the operating speed, the characteristic and the two steps; ``levels``
+    the indices in the characteristic's ``points`` of the step levels (smaller displacement first; None when
+    no step was run)."""
+
+    steady: Any
+    sweep: Any
+    levels: tuple[int, int] | None
+    destroke: Any = None
+    upstroke: Any = None
+
+
 @dataclass
 class Inputs:
     """Everything one page shows: the analyses' results, the command lines and the choices made."""
@@ -52,6 +66,8 @@ class Inputs:
     """The periodic orbit at the operating speed, the result of `swash.api.periodic` (its
     ``as_dict()`` is `swash periodic --json`): the ripple section (None without [gas])."""
     tolerance: Any = None
+    loop: LoopRuns | None = None
+    """With [crankcase]: the crankcase loop's section (None without)."""
     figures: dict[str, Figure] = field(default_factory=dict)
 
     @property

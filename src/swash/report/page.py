@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from markupsafe import Markup, escape
 
-from ..model.units import BAR, CM3, DEG, KW, MM, PERCENT, RPM
+from ..model.units import BAR, CM3, DEG, G_PER_S, KW, MM, MM2, PERCENT, RPM
 
 DPI = 100
 """Figures are embedded as PNG at this resolution (the figure sizes of the commands, in inches)."""
@@ -29,6 +29,9 @@ UNITS = {
     "bar": 1.0 / BAR,
     "cm3": 1.0 / CM3,
     "mm": 1.0 / MM,
+    "mm2": 1.0 / MM2,
+    "g/s": 1.0 / G_PER_S,
+    "Hz": 1.0 / (2.0 * math.pi),
     "kW": 1.0 / KW,
     "%": 1.0 / PERCENT,
     "deg/bar": BAR / DEG,
@@ -176,7 +179,7 @@ class Page:
     """By id; the template places each one (and leaves out those that are absent)."""
 
     def contents(self) -> list[Section]:
-        order = ["design", "stability", "control", "cycle", "ripple", "run-up", "tolerance", "assumptions"]
+        order = ["design", "stability", "control", "cycle", "ripple", "loop", "run-up", "tolerance", "assumptions"]
         return [self.sections[key] for key in order if key in self.sections]
 
 
