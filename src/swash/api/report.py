@@ -45,6 +45,7 @@ from ..io.writers import text_writer, write_outputs
 from ..model.units import RPM
 from . import budget, defaults
 from .inputs import about, count, design_of, envelope, given, listed, needs_spring, source_of
+from .report_loop import loop_runs
 from .report_sections import Sections
 
 if TYPE_CHECKING:
@@ -127,7 +128,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
         control_result = page.control()
         cycle_result, operating = page.cycle(c["theta_at_max"])
         orbit = page.ripple()
-    loop_runs = page.loop() if d.has_loop else None
+    loop_result = loop_runs(page) if d.has_loop else None
     run_up = page.run_up(c["theta_at_min"])
     tolerance_result = page.tolerance(texts, samples, seed, distribution)
     page.choices.append(("figures", "the commands' own figures, embedded as PNG at 100 dpi"))
@@ -137,7 +138,7 @@ def _one(spec, source, d, env, name, omega_text, theta_text, texts, samples, see
     inputs = Inputs(source=source, design=d, written=spec.written if isinstance(spec, Spec) else None, spec=spec,
                     envelope=env, dal=dal_row, check=checked, diagram=diagram, run_up=run_up, commands=page.commands,
                     choices=page.choices, control=control_result, operating=operating, cycle=cycle_result,
-                    ripple=orbit, tolerance=tolerance_result, loop=loop_runs, figures=page.figures)
+                    ripple=orbit, tolerance=tolerance_result, loop=loop_result, figures=page.figures)
     return Report(source, name, render(inputs, __version__, date), inputs.passed, document(inputs))
 
 

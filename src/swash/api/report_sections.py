@@ -185,12 +185,6 @@ class Sections:
                                        "|μ| < 1; its verdict is the section's and the index's, not part of the page's"))
         return orbit
 
-    def loop(self):
-        """With [crankcase]: the crankcase loop's steady state, characteristic and steps (:mod:`.report_loop`)."""
-        from .report_loop import loop_runs
-
-        return loop_runs(self)
-
     def _inside_stops(self, theta: float) -> str:
         """The run-up's θ(0) as an option: the check's θ at ω_min, on the stop where it lies beyond one."""
         stop = self.spec.stop_limits() if hasattr(self.spec, "stop_limits") else None
