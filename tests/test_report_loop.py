@@ -122,6 +122,29 @@ def test_both_step_levels_have_stable_steady_states_read_off_the_characteristic(
         slope = max((b["displacement"] - a["displacement"]) / (b["param"] - a["param"]) for a, b in pairs) / spread
         assert abs(share - fraction) <= gap / 2 + 0.5e-2 * u * slope
 
+@pytest.mark.slow
+def test_a_hunting_loop_says_so_and_runs_no_step(monkeypatch):
+    import importlib
+
+    from swash import api, load_spec
+
+    module = importlib.import_module("swash.api.report_sections")  # where the run-up is made
+    monkeypatch.setattr(module, "RUN_UP_MAX_RAMP", 0.05)  # a short run-up: this test is about the loop only
+    (result,) = api.report(load_spec(CONFIGS / "compressor_loop_hunting.toml"))
+    doc = result.document["loop"]
+    # at 6,000 rpm a complex pair of the loop lies in the right half-plane (README: the Hopf point is at 2,210 rpm)
+    assert doc["status"] == "unstable" and any(re > 0.0 and im != 0.0 for re, im in doc["eigenvalues"])
+    # the characteristic at 6,000 rpm is stable in the window only where the valve is saturated: nothing to step
+    assert doc["level_points"] is None and doc["destroke"] is None and doc["upstroke"] is None
+    loop = section(parse(result.html), "loop")
+    text = loop.content()
+    assert "HUNTING" in text and "No step of the command" in text
+    assert [f.attrs["data-cmd"] for f in loop.find_all("figure")] == ["loop-sweep"]
+    assert [p.attrs["data-cmd"] for p in loop.find_all("pre")] == ["loop", "loop-sweep"]
+    assert set(result.document["commands"]) >= {"loop", "loop-sweep"}
+    assert not {"loop-destroke", "loop-upstroke"} & set(result.document["commands"])
+
+
 def test_the_levels_are_a_quarter_and_three_quarters_of_the_stable_span_or_none():
     from swash.api.report_loop import step_levels
 
@@ -146,8 +169,9 @@ def test_the_levels_are_a_quarter_and_three_quarters_of_the_stable_span_or_none(
 def test_hunting_is_a_complex_pair_in_the_right_half_plane():
     from swash.report.loop import verdict_word
 
-    assert verdict_word({"status": "unstable", "eigenvalues": [[1.3, 106.0], [1.3, -106.0], [-100.0, 0.0]]}) == "hunting"
-    assert verdict_word({"status": "unstable", "eigenvalues": [[2.0, 0.0], [-95.0, 400.0], [-95.0, -400.0]]}) == "unstable"
+    pair, saddle = [[1.3, 106.0], [1.3, -106.0], [-100.0, 0.0]], [[2.0, 0.0], [-95.0, 400.0], [-95.0, -400.0]]
+    assert verdict_word({"status": "unstable", "eigenvalues": pair}) == "hunting"
+    assert verdict_word({"status": "unstable", "eigenvalues": saddle}) == "unstable"
     assert verdict_word({"status": "stable", "eigenvalues": [[-0.4, 0.0]]}) == "stable"
 
 

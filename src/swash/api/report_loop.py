@@ -44,6 +44,11 @@ def command_text(name: str, value: float, digits: int = LEVEL_DIGITS) -> str:
     return f"{value:.{digits}g}A" if name == "current" else f"{value / MM2:.{digits}g}mm^2"
 
 
+def people(text: str) -> str:
+    """An option's command as the page writes it: "0.645 A", "0.2 mm²"."""
+    return text.removesuffix("mm^2") + " mm²" if text.endswith("mm^2") else text.removesuffix("A") + " A"
+
+
 def sweep_range(d) -> str:
     """The characteristic's range of the valve command (module doc), as --sweep writes it."""
     if d.valve == "ecv":
@@ -107,7 +112,8 @@ def loop_runs(page: Sections):
                 "solid, unstable dashed, folds and Hopf points marked, the window's displacements shaded; right: "
                 "Pc along the same branches.")
     page.choices.append(("loop", f"the steady state at ω_max, {omega_op.removesuffix('rpm')} rpm, at the spec's "
-                                 f"{name}; the characteristic along {sweep.split(':', 1)[1].replace(':', ' to ')} at "
+                                 f"{name}; the characteristic along the {name} from {people(sweep.split(':')[1])} to "
+                                 f"{people(sweep.split(':')[2])} at "
                                  f"{speeds.replace(',', ', ')} (`swash loop`'s five speeds over max(ω_min, ω_max/10) "
                                  "to ω_max; " + ("to 1.2 times the current that shuts the ECV at the spec's Ps"
                                                  if name == "current" else "to three times the spec's area") + ")"))
@@ -129,10 +135,11 @@ def loop_runs(page: Sections):
         (steps[key],) = loop([spec], omega=omega_op, step=step)
         if steps[key].step is not None:
             page.figure(key, figure(steps[key]), f"{what}: θ, Pc, Ps and displacement against time",
-                        f"{what.capitalize()} from {a} to {b} at t = 0: θ, Pc, Ps and the displacement against "
-                        "time, with the steady states at both commands and the rise and settling times marked.")
-    page.choices.append(("loop steps", f"{name} {small} and {large}: the commands of the characteristic at ω_max "
-                                       "nearest 25 % and 75 % of its stable displacements in the window, to three "
-                                       "digits (a stable steady state in the window at both); `--step`'s defaults "
-                                       "(dynamic plate, ten slowest time constants)"))
+                        f"{what.capitalize()} from {people(a)} to {people(b)} at t = 0: θ, Pc, Ps and the "
+                        "displacement against time, with the steady states at both commands and the rise and settling "
+                        "times marked.")
+    page.choices.append(("loop steps", f"{name} {people(small)} and {people(large)}: the commands of the "
+                                       "characteristic at ω_max nearest 25 % and 75 % of its stable displacements in "
+                                       "the window, to three digits (a stable steady state in the window at both); "
+                                       "`--step`'s defaults (dynamic plate, ten slowest time constants)"))
     return LoopRuns(steady, swept, levels, steps["loop-destroke"], steps["loop-upstroke"])

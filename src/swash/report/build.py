@@ -24,7 +24,8 @@ from .run_up import run_up_section
 from .stability import stability_section
 from .tolerance import tolerance_section
 
-__all__ = ["Inputs", "LoopRuns", "OperatingPoint", "build_page", "check_failure", "control_failure", "document", "verdict_line"]
+__all__ = ["Inputs", "LoopRuns", "OperatingPoint", "build_page", "check_failure", "control_failure", "document",
+           "verdict_line"]
 
 
 def verdict_line(inputs: Inputs) -> list[Markup]:

@@ -85,7 +85,8 @@ def _steady(doc: dict, verdict: Markup) -> list:
         blocks.append(g)
     if len(doc["steady_states"]) > 1:
         g = Grid("Every steady state found at this command (over the model's whole stroke)",
-                 ["θ [deg]", "Pc [bar]", "displacement [cm³/rev]", "stable", "in the window"], id="loop-states", left=0)
+                 ["θ [deg]", "Pc [bar]", "displacement [cm³/rev]", "stable", "in the window"], id="loop-states",
+                 left=0)
         for i, x in enumerate(doc["steady_states"]):
             src = f"loop:steady_states.{i}"
             g.rows.append([deg(x["theta"], f"{src}.theta", ".6g"), bar(x["crankcase"], f"{src}.crankcase"),
@@ -167,7 +168,8 @@ def _steps(inputs: Inputs, name: str) -> list:
         badge(both, "BOTH EXIST", "NOT BOTH FOUND"))
     g = Grid("Two steps of the command at the operating speed (the displacement's figures)",
              ["step", f"{name}", "θ: from, to [deg]", "rise time 10–90 % [s]", "settling time 2 % [s]",
-              "overshoot [%]", "final − steady θ [deg]", "final − steady displacement [cm³/rev]"], id="loop-steps")
+              "overshoot [%]", "final − steady θ [deg]", "final − steady displacement [cm³/rev]"],
+             id="loop-steps")
     blocks: list = [levels, g]
     for key, d in docs.items():
         what = key.removeprefix("loop-")
@@ -199,4 +201,5 @@ def _steps(inputs: Inputs, name: str) -> list:
 
 def loop_commands(inputs: Inputs) -> list:
     """The section's command lines, in order."""
-    return [inputs.commands[k] for k in ("loop", "loop-sweep", "loop-destroke", "loop-upstroke") if k in inputs.commands]
+    keys = ("loop", "loop-sweep", "loop-destroke", "loop-upstroke")
+    return [inputs.commands[k] for k in keys if k in inputs.commands]
