@@ -114,7 +114,7 @@ def loop_runs(page: Sections):
     page.choices.append(("loop", f"the steady state at ω_max, {omega_op.removesuffix('rpm')} rpm, at the spec's "
                                  f"{name}; the characteristic along the {name} from {people(sweep.split(':')[1])} to "
                                  f"{people(sweep.split(':')[2])} at "
-                                 f"{speeds.replace(',', ', ')} (`swash loop`'s five speeds over max(ω_min, ω_max/10) "
+                                 f"{speeds.replace('rpm', '').replace(',', ', ')} rpm (`swash loop`'s five speeds over max(ω_min, ω_max/10) "
                                  "to ω_max; " + ("to 1.2 times the current that shuts the ECV at the spec's Ps"
                                                  if name == "current" else "to three times the spec's area") + ")"))
     window = (displacement(env.theta_min, d.n, d.bore, d.r), displacement(env.theta_max, d.n, d.bore, d.r))
