@@ -45,7 +45,8 @@ def test_bifurcation_figure_draws_every_branch_and_marks_every_fold(fig7):
     fig = plot_bifurcation(fig7, "Fig. 7")
     ax = fig.axes[0]
     assert ax.get_xlabel() == "ω [rpm]" and ax.get_ylabel() == "swash angle θ [deg]"
-    curves = [line for line in ax.get_lines() if line.get_marker() in ("None", None, "")]
+    curves = [line for line in ax.get_lines() if line.get_marker() in ("None", None, "")
+              and line.get_transform() == ax.transData]  # not the reference lines (axvline) at the operating speeds
     drawn = {(round(float(x), 6), round(float(y), 6), line.get_linestyle() == "-")
              for line in curves for x, y in zip(line.get_xdata(), line.get_ydata())}
     computed = {(round(float(p) / RPM, 6), round(math.degrees(float(t)), 6))
@@ -56,12 +57,13 @@ def test_bifurcation_figure_draws_every_branch_and_marks_every_fold(fig7):
     # a solid segment joins stable points (its end may touch the first unstable one)
     solid_points = [(x, y) for x, y, solid in drawn if solid]
     assert sum(p in stable for p in solid_points) >= len(solid_points) - 2 * len(fig7.branches)
-    marks = sorted((round(float(m.get_xdata()[0]), 3), round(float(m.get_ydata()[0]), 3))
-                   for m in ax.get_lines() if m.get_marker() == "o")
+    marks = sorted((round(float(x), 3), round(float(y), 3))
+                   for m in ax.get_lines() if m.get_marker() == "o" for x, y in zip(m.get_xdata(), m.get_ydata()))
     assert marks == sorted((round(s.param / RPM, 3), round(math.degrees(s.theta), 3)) for s in fig7.special_points)
-    assert [t.get_text().splitlines()[1].split(",")[0] for t in ax.texts] == ["494.114 rpm", "550.104 rpm", "608.817 rpm"]
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert legend == ["stable", "unstable", "fold (saddle-node)", "practical range 0-30°"]
+    assert legend[:3] == ["stable", "unstable", "default window θ 0°-30°"]
+    assert legend[3].startswith("fold (saddle-node) at 494.114 rpm (") and "550.104 rpm" in legend[3]
+    assert "608.817 rpm" in legend[3] and not ax.texts  # listed below the axes, not labelled on the curves
     assert not_blank(rendered(fig))
 
 

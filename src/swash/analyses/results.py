@@ -13,6 +13,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from .envelope import Envelope
+
 if TYPE_CHECKING:
     import numpy as np
 
@@ -23,6 +25,9 @@ class Source:
 
     file: str | None = None
     name: str | None = None
+    operating: Envelope | None = None
+    """The spec's [operating] envelope (each bound falling back to the default), which the figures
+    mark; None for a Design given without a spec. Not part of ``as_dict``."""
 
     def as_dict(self) -> dict:
         return {"file": self.file, "name": self.name}

@@ -11,10 +11,10 @@ import math
 from dataclasses import replace
 
 from ..errors import InputError
-from ..io.options import did_you_mean, nominal_value
+from ..io.options import did_you_mean
 from ..io.spec import Spec
 from ..model import Design
-from ..model.parameters import PARAMETERS, SWEEPABLE, default_range
+from ..model.parameters import PARAMETERS, SWEEPABLE, default_range, design_value
 from .inputs import (
     cut_note, design_of, in_design, in_domain, in_model, needs_crankcase, one_spec, operating_of, source_of, span,
     speed,
@@ -61,7 +61,7 @@ def bifurcate(spec: Spec | Design, param: str | None = None, range=None, theta=N
 def _default_range(spec, d: Design, name: str) -> tuple[float, float]:
     """The default range of ``name`` about the design's value (or the speeds up to omega_max)."""
     operating = operating_of(spec)
-    nominal = nominal_value(d, name)
+    nominal = design_value(d, name)
     if nominal is None and PARAMETERS[name].default_span != "speed":
         raise InputError(f"--range is needed to sweep {name}: the spec gives no {name} to sweep about")
     try:

@@ -61,7 +61,13 @@ def design_of(item: Spec | Design) -> Design:
 
 
 def source_of(item: Spec | Design) -> Source:
-    return Source(item.source, item.name) if isinstance(item, Spec) else Source()
+    """Where the design came from, with the spec's operating envelope for the figures to mark."""
+    if not isinstance(item, Spec):
+        return Source()
+    w_lo, w_hi, t_lo, t_hi = DEFAULT_ENVELOPE
+    (w_lo, w_hi), src_w = bounds(None, item.operating, "omega", (w_lo, w_hi))
+    (t_lo, t_hi), src_t = bounds(None, item.operating, "theta", (t_lo, t_hi))
+    return Source(item.source, item.name, Envelope(w_lo, w_hi, t_lo, t_hi, f"omega: {src_w}, theta: {src_t}"))
 
 
 def operating_of(item: Spec | Design):

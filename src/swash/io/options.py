@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..errors import InputError, QuantityError
 from ..model import Design
-from ..model.parameters import PARAMETERS, SI_UNITS, SWEEPABLE, UNIT_REQUIRED, VARIABLE, unknown
+from ..model.parameters import PARAMETERS, SI_UNITS, SWEEPABLE, UNIT_REQUIRED, VARIABLE, design_value, unknown
 from ..model.units import RPM
 from .units import bare, gauge, grid, parse_span, to_si
 
@@ -108,11 +108,6 @@ def axis(option: str, text: str):
     return Axis(name, lo, hi)
 
 
-def nominal_value(design: Design, name: str) -> float | None:
-    """The design's value of parameter ``name`` (SI); None where the design leaves it open (a [gas]
-    table without `crankcase`)."""
-    value = design.lam if name == "lambda" else getattr(design, name, 0.0)
-    return None if value is None else float(value)
 
 
 def variation(text: str, design: Design, distribution: str = "normal"):
@@ -128,7 +123,7 @@ def variation(text: str, design: Design, distribution: str = "normal"):
         raise InputError(f"{where}: unknown field {name!r}{did_you_mean(name, VARIABLE)}; allowed: {', '.join(VARIABLE)}")
     if not design.provides(PARAMETERS[name].needs):
         raise InputError(f"{where}: {name} varies only in a spec with a [{PARAMETERS[name].needs}] table")
-    nominal = nominal_value(design, name)
+    nominal = design_value(design, name)
     if nominal is None:
         raise InputError(f"{where}: the spec gives no {name} to vary about: give `{name}` in its "
                          f"[{PARAMETERS[name].needs}] table")

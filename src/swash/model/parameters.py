@@ -234,6 +234,13 @@ def unknown(name: str, allowed: tuple[str, ...]) -> str:
     return f"unknown parameter {name!r}; one of {', '.join(allowed)}"
 
 
+def design_value(design, name: str) -> float | None:
+    """The design's value of parameter ``name`` (SI); None where the design leaves it open (a [gas]
+    table without `crankcase`)."""
+    value = design.lam if name == "lambda" else getattr(design, name, 0.0)
+    return None if value is None else float(value)
+
+
 def default_range(name: str, value: float, omega_max: float | None = None) -> tuple[float, float]:
     """The default sweep of ``name`` about its current ``value`` (SI).
 

@@ -7,7 +7,11 @@ import math
 import numpy as np
 
 from ..analyses.bifurcation import BifurcationDiagram
-from .common import PRACTICAL_RANGE_DEG, add_displacement_axis, axis_label, display_value, figure, plain, scale, symbol
+from ..model.parameters import design_value
+from .common import (
+    WINDOW_STYLE, add_displacement_axis, axis_label, display_value, figure, operating, plain, scale, symbol,
+    window_label,
+)
 
 
 BAND_COLOR, BAND_ALPHA = "tab:orange", 0.22
@@ -34,20 +38,68 @@ def _friction_band(ax, diagram: BifurcationDiagram, factor: float) -> None:
         ax.plot(e.param * factor, np.degrees(e.theta), color=BAND_COLOR, linewidth=0.9, zorder=1)
 
 
-def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[float, float] | None = None):
-    """θ (deg) against the parameter: stable solid, unstable dashed, special points labelled.
+SPECIAL_STYLES = {"fold": ("o", "k", "fold (saddle-node)"), "branch_point": ("s", "tab:green", "branch point")}
+LISTED = 6
+"""At most this many special points of a kind are listed in the legend (all are in special_points.csv)."""
 
-    The band shaded is the practical range 0-30°, or ``window`` (θ_min, θ_max in rad: an
-    operating window) when given.
+
+def _special_points(ax, diagram: BifurcationDiagram, factor: float) -> list:
+    """Markers on the curves, and one legend entry per kind listing where they are (no label on the data)."""
+    from matplotlib.lines import Line2D
+
+    handles = []
+    for kind, (marker, color, word) in SPECIAL_STYLES.items():
+        points = sorted((s for s in diagram.special_points if s.type == kind), key=lambda s: s.param)
+        if not points:
+            continue
+        ax.plot([s.param * factor for s in points], [math.degrees(s.theta) for s in points], marker=marker,
+                color=color, markersize=7, linestyle="none", zorder=5)
+        where = [f"{display_value(diagram.param, s.param)} ({math.degrees(s.theta):.3g}°)" for s in points[:LISTED]]
+        more = f" and {len(points) - LISTED} more" if len(points) > LISTED else ""
+        handles.append(Line2D([], [], color=color, marker=marker, linestyle="none",
+                              label=f"{word} at {', '.join(where)}{more}"))
+    return handles
+
+
+def _design_marks(ax, diagram: BifurcationDiagram, factor: float, env) -> list:
+    """The operating point on the parameter's axis: the envelope's speeds in ω, else the design's own value."""
+    from matplotlib.lines import Line2D
+
+    style = {"color": "tab:green", "linestyle": (0, (5, 2)), "linewidth": 1.1, "zorder": 1.5}
+    name = diagram.param
+    if name == "omega":
+        values = [w for w in (env.omega_min, env.omega_max) if w > 0.0]
+        label = f"operating speeds {' to '.join(display_value('omega', w) for w in values)}"
+    else:
+        value = design_value(diagram.design, name)
+        values = [] if value is None else [value]
+        label = f"the design's {symbol(name)} = {display_value(name, value)}" if values else ""
+    lo, hi = diagram.param_range
+    values = [v for v in values if lo <= v <= hi]
+    for v in values:
+        ax.axvline(v * factor, **style)
+    return [Line2D([], [], **style, label=label)] if values else []
+
+
+def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[float, float] | None = None):
+    """θ (deg) against the parameter: stable solid, unstable dashed, special points marked and listed.
+
+    The band shaded is the spec's operating window ([operating] theta_min..theta_max, else the default
+    0-30°), or ``window`` (θ_min, θ_max in rad) when given; the operating point is marked on the
+    parameter's axis.
     """
+    from dataclasses import replace as with_window
+
     name = diagram.param
     factor = scale(name)
     fig = figure(figsize=(8.0, 5.5), layout="constrained")
     ax = fig.add_subplot()
-    band = PRACTICAL_RANGE_DEG if window is None else tuple(math.degrees(t) for t in window)
-    band_label = ("practical range 0-30°" if window is None
-                  else f"operating window {band[0]:.4g}-{band[1]:.4g}°")
-    ax.axhspan(*band, color="0.9", zorder=0, label=band_label)
+    env = operating(diagram.source)
+    if window is not None:
+        env = with_window(env, theta_min=window[0], theta_max=window[1], source="theta: options")
+    band = (math.degrees(env.theta_min), math.degrees(env.theta_max))
+    band_label = window_label(env)
+    ax.axhspan(*band, color=WINDOW_STYLE["color"], alpha=WINDOW_STYLE["alpha"], linewidth=0, zorder=0)
     for branch in diagram.branches:
         p, th, st = branch.param * factor, np.degrees(branch.theta), branch.stable
         cuts = np.flatnonzero(st[1:] != st[:-1]) + 1
@@ -60,26 +112,13 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[floa
         ax.axvline(p * factor, color="tab:purple", linewidth=2.5, alpha=0.5, zorder=1)
     if diagram.band_edges:
         _friction_band(ax, diagram, factor)
-    styles = {"fold": ("o", "k", "fold"), "branch_point": ("s", "tab:green", "branch point")}
-    for i, sp in enumerate(diagram.special_points):
-        marker, color, word = styles[sp.type]
-        x, y = sp.param * factor, math.degrees(sp.theta)
-        ax.plot([x], [y], marker=marker, color=color, markersize=7, linestyle="none", zorder=5)
-        above = i % 2 == 0  # alternate so that labels of nearby points do not overlap
-        ax.annotate(f"{word}\n{display_value(name, sp.param)}, {y:.3g}°", (x, y), textcoords="offset points",
-                    xytext=(8, 14 if above else -32), fontsize=8, color=color,
-                    bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+    marks = _special_points(ax, diagram, factor) + _design_marks(ax, diagram, factor, env)
     from matplotlib.lines import Line2D
 
-    kinds = {s.type for s in diagram.special_points}
     handles = [
         Line2D([], [], color="tab:blue", linestyle="-", label="stable"),
         Line2D([], [], color="tab:red", linestyle="--", label="unstable"),
     ]
-    if "fold" in kinds:
-        handles.append(Line2D([], [], color="k", marker="o", linestyle="none", label="fold (saddle-node)"))
-    if "branch_point" in kinds:
-        handles.append(Line2D([], [], color="tab:green", marker="s", linestyle="none", label="branch point"))
     from matplotlib.patches import Patch
 
     if diagram.degenerate:
@@ -87,9 +126,11 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[floa
     if diagram.band_edges:
         handles.append(Patch(color=BAND_COLOR, alpha=BAND_ALPHA, label="friction band: the plate rests anywhere here"))
         handles.append(Line2D([], [], color=BAND_COLOR, linewidth=0.9, label="band edge |f| = M_s"))
-    handles.append(Patch(color="0.9", label=band_label))
-    # below the axes, so that it hides no branch (those on the window's edge included)
-    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=min(len(handles), 4), frameon=False)
+    handles.append(Patch(color=WINDOW_STYLE["color"], alpha=2 * WINDOW_STYLE["alpha"], label=band_label))
+    # below the axes, so that it hides no branch (those on the window's edge included); the special
+    # points are listed there rather than labelled on the curves
+    fig.legend(handles=handles + marks, fontsize=8, loc="outside lower center", ncols=2 if marks else min(len(handles), 4),
+               frameon=False)
     x_lo, x_hi = diagram.param_range[0] * factor, diagram.param_range[1] * factor
     pad = 0.015 * (x_hi - x_lo) if diagram.degenerate else 0.0  # a degenerate line on an edge stays visible
     ax.set_xlim(x_lo - pad, x_hi + pad)

@@ -9,12 +9,15 @@ import math
 
 import numpy as np
 
+from ..analyses.envelope import DEFAULT_ENVELOPE, Envelope
 from ..model.gas_cycle import displacement
 from ..model.parameters import PARAMETERS
 from ..model.units import CM3
 
-PRACTICAL_RANGE_DEG = (0.0, 30.0)
-"""The swash angles used in practice, 0 to about π/6 (paper sec. 4.3)."""
+WINDOW_STYLE = {"color": "tab:green", "alpha": 0.09, "linewidth": 0}
+"""The operating window's band on an axis of θ (or of displacement)."""
+MARGIN = 0.08
+"""The fraction of the data's span left free beyond it on an axis scaled to the data."""
 
 
 def figure(*args, **kwargs):
@@ -27,6 +30,68 @@ def figure(*args, **kwargs):
 def plain(text: str) -> str:
     """A user string shown verbatim in a figure: no mathtext ($ ... $) is interpreted."""
     return text.replace("$", r"\$")
+
+
+def operating(source) -> Envelope:
+    """The envelope a figure marks: the spec's [operating] table (bounds falling back to the defaults,
+    0 to 1,500 rpm and 0° to 30°), the defaults for a design without a spec."""
+    return source.operating if source.operating is not None else Envelope(*DEFAULT_ENVELOPE)
+
+
+def window_label(env: Envelope) -> str:
+    """How a figure names the θ window: the spec's operating window, or the default one."""
+    lo, hi = math.degrees(env.theta_min), math.degrees(env.theta_max)
+    where = "operating window" if "theta: spec" in env.source or "theta: options" in env.source else "default window"
+    return f"{where} θ {lo:.4g}°-{hi:.4g}°"
+
+
+def data_limits(values, margin: float = MARGIN, least: float = 1e-6) -> tuple[float, float]:
+    """Axis limits that follow the finite values with ``margin`` of their span either side (at least ``least``)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return 0.0, 1.0
+    lo, hi = float(v.min()), float(v.max())
+    pad = max(margin * (hi - lo), least * max(1.0, abs(lo), abs(hi)))
+    return lo - pad, hi + pad
+
+
+def side(value: float, lo: float, hi: float, vertical: bool = False) -> str | None:
+    """None inside [lo, hi], else where the value lies off the axes ("above", "below"; "right", "left")."""
+    if lo <= value <= hi:
+        return None
+    return ("right of" if value > hi else "left of") + " the axes" if vertical else (
+        "above" if value > hi else "below") + " the axes"
+
+
+def reference_line(ax, value: float, label: str, vertical: bool = False, **style) -> None:
+    """A reference line at ``value`` when it falls inside the axis (already scaled to the data), else a
+    legend entry that names it and says where it lies, so that it does not stretch the axis."""
+    lo, hi = ax.get_xlim() if vertical else ax.get_ylim()
+    where = side(value, min(lo, hi), max(lo, hi), vertical)
+    if where is None:
+        (ax.axvline if vertical else ax.axhline)(value, label=label, **style)
+    else:
+        ax.plot([], [], " ", label=f"{label} ({where})")
+
+
+def window_band(ax, lo: float, hi: float, label: str, vertical: bool = False) -> None:
+    """The operating window as a band (on an axis already scaled to the data: clipped to it), or a legend
+    entry saying where it lies when it is wholly outside."""
+    a, b = ax.get_xlim() if vertical else ax.get_ylim()
+    a, b = min(a, b), max(a, b)
+    if hi < a or lo > b:
+        ax.plot([], [], " ", label=f"{label} ({side(lo if lo > b else hi, a, b, vertical)})")
+        return
+    if lo <= a and b <= hi:  # a band over the whole axis would say nothing
+        ax.plot([], [], " ", label=f"{label} (spans the whole axis)")
+        return
+    (ax.axvspan if vertical else ax.axhspan)(lo, hi, **WINDOW_STYLE, zorder=0, label=label)
+    for edge in (lo, hi):
+        if a <= edge <= b:
+            (ax.axvline if vertical else ax.axhline)(edge, color=WINDOW_STYLE["color"], linewidth=0.8, alpha=0.6,
+                                                     zorder=0.6)
+    (ax.set_xlim if vertical else ax.set_ylim)(a, b)
 
 
 def scale(name: str) -> float:

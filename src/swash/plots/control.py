@@ -10,6 +10,7 @@ import numpy as np
 from ..analyses.control import ControlResult, failure_words
 from ..model.gas_cycle import displacement
 from ..model.units import BAR, CM3, KW, RPM
+from .common import WINDOW_STYLE, reference_line
 from .common import figure as new_figure
 from .common import plain
 
@@ -67,15 +68,16 @@ def figure(result: ControlResult):
         ax.plot([fail.crankcase / BAR], [_cc(fail.theta, d)], marker="X", color="tab:red", markersize=9,
                 linestyle="none", zorder=6)
     folds = result.folds
-    for i, f in enumerate(folds):
-        x, y = f.crankcase / BAR, _cc(f.theta, d)
-        ax.plot([x], [y], marker="o", color="k", markersize=6, linestyle="none", zorder=5)
-        ax.annotate(f"fold {f.omega / RPM:.5g} rpm\n{math.degrees(f.theta):.4g}°, {x:.4g} bar", (x, y),
-                    textcoords="offset points", xytext=(8, -26 if i % 2 else 8), fontsize=7.5,
-                    bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+    for f in folds:  # listed in the legend below, not labelled on the curves
+        ax.plot([f.crankcase / BAR], [_cc(f.theta, d)], marker="o", color="k", markersize=6, linestyle="none", zorder=5)
     shaded = _pressure_limits(ax, result)
     lo, hi = result.envelope.theta_min, result.envelope.theta_max
     ax.set_ylim(_cc(lo, d) - 0.03 * (_cc(hi, d) - _cc(lo, d)), _cc(hi, d) + 0.03 * (_cc(hi, d) - _cc(lo, d)))
+    for edge in (lo, hi):  # the window's edges: the axis spans the window
+        ax.axhline(_cc(edge, d), color=WINDOW_STYLE["color"], linewidth=1.2, zorder=0.6)
+    if d.crankcase is not None:
+        reference_line(ax, d.crankcase / BAR, f"the spec's Pc = {d.crankcase / BAR:.4g} bar", vertical=True,
+                       color="0.25", linestyle=(0, (1, 2)), linewidth=1.3)
     ax.set_xlabel("crankcase pressure Pc [bar]")
     ax.set_ylabel("displacement [cm³/rev]")
     ax.grid(True, alpha=0.3)
@@ -113,7 +115,15 @@ def figure(result: ControlResult):
     handles = [Line2D([], [], color="0.3", linestyle="-", label="stable"),
                 Line2D([], [], color="0.3", linestyle="--", label="unstable (the stroke jumps away)")]
     if folds:
-        handles.append(Line2D([], [], color="k", marker="o", linestyle="none", label="fold"))
+        where = ", ".join(f"{f.omega / RPM:.5g} rpm ({math.degrees(f.theta):.4g}°, {f.crankcase / BAR:.4g} bar)"
+                          for f in sorted(folds, key=lambda f: f.omega)[:4])
+        more = f" and {len(folds) - 4} more" if len(folds) > 4 else ""
+        handles.append(Line2D([], [], color="k", marker="o", linestyle="none", label=f"fold at {where}{more}"))
+    handles.append(Line2D([], [], color=WINDOW_STYLE["color"], linewidth=1.2,
+                          label=f"window θ {math.degrees(lo):.4g}°-{math.degrees(hi):.4g}° (the axis' ends)"))
+    if d.crankcase is not None:
+        handles.append(Line2D([], [], color="0.25", linestyle=(0, (1, 2)), linewidth=1.3,
+                              label=f"the spec's Pc = {d.crankcase / BAR:.4g} bar"))
     if shaded:
         handles.append(Patch(color="tab:red", alpha=0.12, label="unreachable Pc (outside Ps-Pd)"))
     if boundary is not None:
@@ -121,7 +131,7 @@ def figure(result: ControlResult):
                               label=f"first failure, {fail.speed / RPM:.6g} rpm ({fail.reason})"))
     if d.has_friction:
         handles.append(Patch(color="0.5", alpha=0.25, label="friction band Pc ± ΔPc (the stroke holds inside)"))
-    fig.legend(handles=handles, fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncols=len(handles),
+    fig.legend(handles=handles, fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncols=min(len(handles), 3),
                frameon=False)
     e = result.envelope
     fig.suptitle(f"{plain(result.source.title)}: control curve, θ {math.degrees(e.theta_min):.4g}°-"
@@ -174,7 +184,7 @@ def _pressure_limits(ax, result: ControlResult) -> bool:
                         textcoords="offset points", fontsize=8, color="tab:red",
                         ha="left" if side == "left" else "right", va=va)
         else:  # a falling curve leaves the lower left and the upper right corners free
-            x, y = (0.0, 0.015) if side == "left" else (1.0, 0.985)
+            x, y = (0.0, 0.045) if side == "left" else (1.0, 0.955)  # clear of the window's edges
             arrow = f"← {text}" if side == "left" else f"{text} →"
             ax.annotate(arrow, (x, y), xycoords="axes fraction", fontsize=8, color="tab:red",
                         ha="left" if side == "left" else "right", va="bottom" if side == "left" else "top",

@@ -33,6 +33,8 @@ def _pv_loop(ax, result: CycleResult) -> None:
         ax.annotate(f"{name} = {value / BAR:.4g} bar", (0.6, value / BAR), xycoords=("axes fraction", "data"),
                     xytext=(0, 3 if above else -3), textcoords="offset points", ha="center",
                     va="bottom" if above else "top", fontsize=8, color=color)
+    ax.axhline(result.crankcase / BAR, color="0.3", linestyle=(0, (1, 2)), linewidth=1.1,
+               label=f"Pc = {result.crankcase / BAR:.4g} bar (crankcase)")
     lo, hi = float(d.clearance) / CM3, result.volume_bdc / CM3
     if hi > lo * (1.0 + 1e-9):
         for at, word, side in ((lo, "TDC", "left"), (hi, "BDC", "right")):

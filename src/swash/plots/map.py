@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from ..analyses.stability_map import StabilityMap
+from ..model.parameters import design_value
 from .common import axis_label, display_value, figure, plain, scale, symbol
 
 PASS_COLOR, FAIL_COLOR = "#2ca02c", "#d62728"
@@ -18,6 +19,29 @@ def envelope_text(smap: StabilityMap) -> str:
     top = "ω (the axis)" if speed_axis else display_value("omega", env.omega_max)
     return (f"ω from {display_value('omega', env.omega_min)} to {top}, "
             f"θ in {math.degrees(env.theta_min):.4g}°..{math.degrees(env.theta_max):.4g}°")
+
+
+def _design_point(ax, smap: StabilityMap, fx: float, fy: float) -> list:
+    """The design's own point (a star), or on a speed axis its line over the envelope's speeds."""
+    from matplotlib.lines import Line2D
+
+    env = smap.envelope
+    values = {}
+    for axis in (smap.x, smap.y):
+        if axis.param == "omega":
+            values[axis.param] = (env.omega_min, env.omega_max)
+        else:
+            v = design_value(smap.design, axis.param)
+            values[axis.param] = None if v is None else (v, v)
+    xs, ys = values[smap.x.param], values[smap.y.param]
+    if xs is None or ys is None:
+        return []
+    style = {"color": "k", "marker": "*", "markersize": 13, "markerfacecolor": "gold", "zorder": 7}
+    ax.plot([xs[0] * fx, xs[1] * fx], [ys[0] * fy, ys[1] * fy], linewidth=2.2, **style)
+    speeds = " over the envelope's speeds" if "omega" in values else ""
+    where = ", ".join(f"{symbol(a.param)} = {display_value(a.param, values[a.param][0])}" for a in (smap.x, smap.y)
+                      if a.param != "omega")
+    return [Line2D([], [], linewidth=2.2, **style, label=f"the design: {where}{speeds}")]
 
 
 def plot_map(smap: StabilityMap, title: str):
@@ -40,15 +64,14 @@ def plot_map(smap: StabilityMap, title: str):
     for cusp in smap.folds.cusps:
         x, y = cusp.x * fx, cusp.y * fy
         ax.plot([x], [y], marker="^", color="tab:purple", markersize=8, linestyle="none", zorder=5)
-        ax.annotate(f"cusp, θ = {math.degrees(cusp.theta):.3g}°", (x, y), textcoords="offset points",
-                    xytext=(6, 6), fontsize=8, color="tab:purple")
-    handles = [
+    handles = _design_point(ax, smap, fx, fy) + [
         Patch(color=PASS_COLOR, alpha=SHADE_ALPHA + 0.2, label="passes the envelope check"),
         Patch(color=FAIL_COLOR, alpha=SHADE_ALPHA + 0.2, label="fails"),
         Line2D([], [], color="k", linewidth=1.5, label="fold curves (f = f_θ = 0)"),
     ]
     if smap.folds.cusps:
-        handles.append(Line2D([], [], color="tab:purple", marker="^", linestyle="none", label="cusp"))
+        where = ", ".join(f"θ = {math.degrees(c.theta):.3g}°" for c in smap.folds.cusps[:4])
+        handles.append(Line2D([], [], color="tab:purple", marker="^", linestyle="none", label=f"cusp ({where})"))
     if smap.dal_one:
         handles.append(Line2D([], [], color="tab:blue", linestyle="--", label="Λδ = 1"))
     ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.85)

@@ -10,7 +10,7 @@ import numpy as np
 from ..analyses.periodic import PeriodicResult
 from ..model.units import BAR, RPM
 from .common import figure as new_figure
-from .common import plain
+from .common import operating, plain, window_band, window_label
 
 SPECIAL_WORDS = {"fold": "fold", "period_doubling": "period doubling", "neimark_sacker": "Neimark-Sacker"}
 SPECIAL_COLORS = {"fold": "tab:red", "period_doubling": "tab:purple", "neimark_sacker": "tab:orange"}
@@ -53,6 +53,8 @@ def orbit_figure(result: PeriodicResult):
                      label=f"averaged equilibrium {math.degrees(o.averaged_equilibrium):.6g}°")
     for at, value, marker in ((o.theta_min_phi, o.theta_min, "v"), (o.theta_max_phi, o.theta_max, "^")):
         ax_t.plot([math.degrees(at)], [math.degrees(value)], marker=marker, color="k", linestyle="none", markersize=6)
+    env = operating(result.source)
+    window_band(ax_t, math.degrees(env.theta_min), math.degrees(env.theta_max), window_label(env))
     ax_t.set_ylabel("swash angle θ [deg]")
     ax_t.ticklabel_format(axis="y", useOffset=False)  # the angle itself on the ticks, however small the ripple
     ax_t.set_title(f"ripple {math.degrees(o.ripple):.4g}° peak to peak", fontsize=9.5)
@@ -115,6 +117,8 @@ def sweep_figure(result: PeriodicResult):
     ax.plot(x, mean, color="tab:blue", linewidth=1.6, label="θ mean over a period")
     ax.plot(x, avg, color="0.3", linestyle="--", linewidth=1.0, label="averaged equilibrium")
     ax.set_ylabel("θ [deg]")
+    env = operating(result.source)
+    window_band(ax, math.degrees(env.theta_min), math.degrees(env.theta_max), window_label(env))
     ax.legend(fontsize=8, loc="best")
     ripple = hi - lo
     axes[1].plot(x, ripple, color="tab:blue", linewidth=1.6)

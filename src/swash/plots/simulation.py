@@ -7,10 +7,47 @@ import math
 import numpy as np
 
 from ..model.units import RPM
-from .common import figure, plain
+from .common import data_limits, figure, operating, plain, reference_line, window_band, window_label
 
 MAX_LINES = 40
 """Past this many runs, MAX_LINES of them are drawn (evenly chosen) over the band of all of them."""
+REFINE = 8
+"""The phase portrait draws this many points per sample interval (between the samples: the cubic Hermite
+of θ on θ and its derivative θ', a cubic spline of θ'), so that the cylinders' pulses, a few samples each
+on the uniform grid, draw as loops rather than polygons."""
+PHASE_POINTS = 400_000
+"""At most this many resampled points over all the phase portrait's lines (fewer per interval past it)."""
+
+
+def _breaks(run) -> np.ndarray:
+    """The times where θ' jumps or stops being smooth: impacts on a stop and dry friction's holds."""
+    times = [i.t for i in run.impacts] + [t for a, b in run.sticking for t in (a, b)]
+    times += [t for a, b, _ in run.holds for t in (a, b)]
+    return np.asarray(sorted(times), dtype=float)
+
+
+def phase_curve(run, refine: int = REFINE) -> tuple[np.ndarray, np.ndarray]:
+    """(θ, θ') of a run resampled ``refine`` times per sample interval, each smooth piece on its own
+    (split at impacts and friction holds); pieces of fewer than 4 samples keep their samples."""
+    from scipy.interpolate import CubicHermiteSpline, CubicSpline
+
+    t, q, v = run.t, run.theta, run.theta_dot
+    if refine <= 1 or len(t) < 4:
+        return q, v
+    cuts = np.unique(np.searchsorted(t, _breaks(run)))
+    thetas, rates = [], []
+    for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, len(t)]):
+        ts, qs, vs = t[lo:hi], q[lo:hi], v[lo:hi]
+        if len(ts) < 4 or np.any(np.diff(ts) <= 0.0):
+            thetas.append(qs)
+            rates.append(vs)
+            continue
+        step = np.arange(refine) / refine  # ``refine`` points in each interval, its left sample first
+        fine = np.r_[(ts[:-1, None] + np.diff(ts)[:, None] * step).ravel(), ts[-1]]
+        thetas.append(CubicHermiteSpline(ts, qs, vs)(fine))
+        rates.append(CubicSpline(ts, vs)(fine))
+        rates[-1][::refine], thetas[-1][::refine] = vs, qs  # the samples themselves, exactly
+    return np.concatenate(thetas), np.concatenate(rates)
 
 
 def drawn_runs(runs: list) -> list:
@@ -43,11 +80,13 @@ def _lines(fig, ax_t, ax_p, runs) -> None:
             _band(ax_t, runs)
     starts = [math.degrees(r.theta0) for r in runs]
     lo, hi = min(starts), max(starts)
+    refine = max(1, min(REFINE, PHASE_POINTS // max(1, sum(len(r.t) for r in shown))))
     for run in shown:
         color = cmap((math.degrees(run.theta0) - lo) / ((hi - lo) or 1.0)) if many else "tab:blue"
         width = 0.8 if many else 1.6
         ax_t.plot(run.t, np.degrees(run.theta), color=color, linewidth=width)
-        ax_p.plot(np.degrees(run.theta), np.degrees(run.theta_dot), color=color, linewidth=width)
+        q, v = phase_curve(run, refine)
+        ax_p.plot(np.degrees(q), np.degrees(v), color=color, linewidth=width)
         ax_p.plot([math.degrees(run.theta[0])], [math.degrees(run.theta_dot[0])], "o", color=color, markersize=3)
     if many:
         from matplotlib.cm import ScalarMappable
@@ -57,19 +96,34 @@ def _lines(fig, ax_t, ax_p, runs) -> None:
         bar.set_label("θ(0) [deg]")
 
 
+def _scale_to_data(ax_t, ax_p, runs) -> None:
+    """θ's limits follow the runs (with margins), not the reference lines: those outside go to the legend."""
+    theta = np.degrees(np.concatenate([r.theta for r in runs]))
+    ax_t.set_ylim(*data_limits(theta))
+    ax_p.set_xlim(*data_limits(theta))
+    ax_p.set_ylim(*data_limits(np.degrees(np.concatenate([r.theta_dot for r in runs])), least=1e-3))
+
+
 def _marks(ax_t, ax_p, runs) -> None:
-    """θ̄, the stops, the predicted equilibria and where the tracked branch was lost."""
+    """θ̄, the stops, the predicted equilibria, the operating window and where the tracked branch was lost."""
     first = runs[0]
-    ax_t.axhline(math.degrees(first.design.theta_bar), color="0.4", linestyle=":", label="θ̄ (spring neutral angle)")
+    _scale_to_data(ax_t, ax_p, runs)
+    env = operating(first.source)
+    window = (math.degrees(env.theta_min), math.degrees(env.theta_max))
+    window_band(ax_t, *window, window_label(env))
+    window_band(ax_p, *window, window_label(env), vertical=True)
+    reference_line(ax_t, math.degrees(first.design.theta_bar), f"θ̄ = {math.degrees(first.design.theta_bar):.4g}° "
+                   "(spring neutral angle)", color="0.4", linestyle=":")
     if first.stops is not None:
-        for j, s in enumerate(v for v in first.stops if math.isfinite(v)):
-            ax_t.axhline(math.degrees(s), color="k", linestyle="-", linewidth=2.0, alpha=0.6,
-                         label="stroke stop" if j == 0 else None)
-            ax_p.axvline(math.degrees(s), color="k", linewidth=2.0, alpha=0.6)
+        for s in (v for v in first.stops if math.isfinite(v)):
+            reference_line(ax_t, math.degrees(s), f"stroke stop {math.degrees(s):.4g}°", color="k", linestyle="-",
+                           linewidth=2.0, alpha=0.6)
+            reference_line(ax_p, math.degrees(s), f"stop {math.degrees(s):.4g}°", vertical=True, color="k",
+                           linewidth=2.0, alpha=0.6)
     finals = sorted({round(r.summary.equilibrium, 12) for r in runs if r.summary.equilibrium is not None})
     for j, eq in enumerate(finals):
-        ax_t.axhline(math.degrees(eq), color="tab:green", linestyle="--", linewidth=1.0,
-                     label="predicted equilibrium at the final ω" if j == 0 else None)
+        reference_line(ax_t, math.degrees(eq), "predicted equilibrium at the final ω" if j == 0 else "_",
+                       color="tab:green", linestyle="--", linewidth=1.0)
         ax_p.plot([math.degrees(eq)], [0.0], marker="*", color="tab:green", markersize=12, linestyle="none")
     for run in runs:
         s = run.summary
@@ -100,7 +154,7 @@ def _ripple(ax_z, ax_q, runs) -> None:
     ax_q.set_ylabel("T [N·m]")
     for ax in (ax_z, ax_q):
         ax.grid(True, alpha=0.3)
-        if not many:
+        if not many and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8, loc="upper right")
 
 
@@ -132,4 +186,6 @@ def plot_trajectories(runs, title: str):
     ax_p.set_ylabel("θ' [deg/s]")
     ax_p.set_title("phase portrait (★ predicted equilibrium)", fontsize=10)
     ax_p.grid(True, alpha=0.3)
+    if any(line.get_label() and not line.get_label().startswith("_") for line in ax_p.get_lines()):
+        ax_p.legend(fontsize=8, loc="best")
     return fig

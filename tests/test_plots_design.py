@@ -1,0 +1,181 @@
+"""The figures mark the design: the spec's own θ window, its operating point and pressures; labels keep off
+the curves; θ axes follow the data; the phase portrait is resampled smoothly between the samples."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from swash import api, load_spec
+from swash.plots.bifurcation import plot_bifurcation
+from swash.plots.common import displacement_cc
+from swash.plots.control import figure as control_figure
+from swash.plots.map import plot_map
+from swash.plots.periodic import figure as periodic_figure
+from swash.plots.simulation import phase_curve, plot_trajectories
+
+from support import CONFIGS
+
+COMPRESSOR = CONFIGS / "compressor.toml"
+
+
+@pytest.fixture(scope="module", params=[(3.0, 26.5), (6.0, 18.0)], ids=["spec-window", "other-window"])
+def spec(request, tmp_path_factory):
+    """configs/compressor.toml, and the same design with another [operating] θ window."""
+    lo, hi = request.param
+    text = COMPRESSOR.read_text().replace('theta_min = "3 deg"', f'theta_min = "{lo} deg"')
+    text = text.replace('theta_max = "26.5 deg"', f'theta_max = "{hi} deg"')
+    path = tmp_path_factory.mktemp("window") / "compressor.toml"
+    path.write_text(text)
+    return load_spec(path), (lo, hi)
+
+
+def _spans(ax) -> list[tuple[float, float]]:
+    """The y extents (data units) of the horizontal bands (axhspan) on ``ax``."""
+    out = []
+    for p in ax.patches:
+        if hasattr(p, "get_height"):  # a Rectangle (matplotlib >= 3.9), else a Polygon
+            y = np.array([p.get_y(), p.get_y() + p.get_height()])
+        elif hasattr(p, "get_xy"):
+            y = np.asarray(p.get_xy())[:, 1]
+        else:
+            continue
+        out.append((float(y.min()), float(y.max())))
+    return out
+
+
+def _legend_texts(fig) -> list[str]:
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    return [t.get_text() for leg in legends for t in leg.get_texts()]
+
+
+def _draws_window(fig, lo: float, hi: float, to_axis=lambda deg: deg) -> bool:
+    """A band at the window's edges on some axis, or its lines, or a legend entry naming it (off the axes)."""
+    a, b = to_axis(lo), to_axis(hi)
+    for ax in fig.axes:
+        if any(s == pytest.approx((a, b), rel=1e-9, abs=1e-9) for s in _spans(ax)):
+            return True
+        ys = [float(line.get_ydata()[0]) for line in ax.get_lines() if len(line.get_ydata())]
+        if any(y == pytest.approx(a, rel=1e-9) for y in ys) and any(y == pytest.approx(b, rel=1e-9) for y in ys):
+            return True
+    return any(f"{lo:.4g}°-{hi:.4g}°" in text for text in _legend_texts(fig))
+
+
+def test_every_figure_draws_the_specs_window_not_a_fixed_one(spec):
+    sp, (lo, hi) = spec
+    d = sp.to_design()
+    assert _draws_window(plot_bifurcation(api.bifurcate(sp, "omega"), "x"), lo, hi)
+    assert not _draws_window(plot_bifurcation(api.bifurcate(sp, "omega"), "x"), 0.0, 30.0)
+    (ctl,) = api.control(sp)
+    assert _draws_window(control_figure(ctl), lo, hi,
+                         lambda deg: float(displacement_cc(math.radians(deg), d.n, d.bore, d.r)))
+    (run,) = api.simulate(sp, "3000rpm", t_end=0.05)
+    assert _draws_window(plot_trajectories([run], "x"), lo, hi)
+    (orbit,) = api.periodic(sp, "3000rpm")
+    assert _draws_window(periodic_figure(orbit), lo, hi)
+    smap = api.stability_map(sp, "lambda:0.5:1.5", "omega:0rpm:6000rpm", grid=9)
+    assert f"{lo:.4g}°..{hi:.4g}°" in plot_map(smap, "x").axes[0].get_title()
+
+
+def test_the_operating_point_and_the_specs_pressures_are_marked():
+    sp = load_spec(COMPRESSOR)
+    d = sp.to_design()
+    rpm = math.pi / 30.0
+    fig = plot_bifurcation(api.bifurcate(sp, "omega"), "x")
+    xs = {round(float(line.get_xdata()[0]), 6) for line in fig.axes[0].get_lines() if len(line.get_xdata()) == 2
+          and line.get_xdata()[0] == line.get_xdata()[1]}
+    assert {600.0, 6000.0} <= xs  # [operating] omega_min, omega_max
+    fig = plot_bifurcation(api.bifurcate(sp, "k", omega="3000rpm"), "x")
+    assert any(float(line.get_xdata()[0]) == pytest.approx(d.k) for line in fig.axes[0].get_lines()
+               if len(line.get_xdata()) == 2 and line.get_xdata()[0] == line.get_xdata()[1])
+    (ctl,) = api.control(sp)
+    ax = control_figure(ctl).axes[0]
+    vertical = [float(line.get_xdata()[0]) for line in ax.get_lines() if len(line.get_xdata()) == 2
+                and line.get_xdata()[0] == line.get_xdata()[1]]
+    assert any(x == pytest.approx(d.crankcase / 1e5, rel=1e-12) for x in vertical)
+    texts = [t.get_text() for t in ax.texts]
+    assert any("Ps = 3 bar" in t for t in texts) and any("Pd = 15 bar" in t for t in texts)
+    smap = api.stability_map(sp, "lambda:0.5:1.5", "omega:0rpm:6000rpm", grid=9)
+    (star,) = [line for line in plot_map(smap, "x").axes[0].get_lines() if line.get_marker() == "*"]
+    assert list(star.get_xdata()) == [1.0, 1.0]
+    assert list(star.get_ydata()) == pytest.approx([600.0, 6000.0], rel=1e-12)
+    assert rpm  # speeds on the map's axis are in rpm
+
+
+def _overlaps_curves(fig) -> list[str]:
+    """The texts and legends whose rendered boxes cover a point of a curve of their axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    bad = []
+    for ax in fig.axes:
+        points = [line.get_transform().transform(np.column_stack([line.get_xdata(), line.get_ydata()]))
+                  for line in ax.get_lines() if len(line.get_xdata()) > 2]
+        if not points:
+            continue
+        xy = np.concatenate(points)
+        boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.texts]
+        boxes += [("legend", leg.get_window_extent(renderer)) for leg in fig.legends]
+        for name, box in boxes:
+            inside = (xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)
+            if inside.any():
+                bad.append(name)
+    return bad
+
+
+@pytest.mark.parametrize("name", ["fig6", "fig7"])
+def test_fold_labels_do_not_cover_the_curves(name):
+    diagram = api.bifurcate(load_spec(CONFIGS / "paper" / f"{name}.toml"))
+    fig = plot_bifurcation(diagram, name)
+    assert _overlaps_curves(fig) == []
+    listed = [t for t in _legend_texts(fig) if t.startswith("fold")]
+    assert len(listed) == 1 and all(f"{s.param * 30 / math.pi:.6g} rpm" in listed[0] for s in diagram.special_points)
+
+
+def test_control_fold_labels_do_not_cover_the_curves():
+    (ctl,) = api.control(load_spec(COMPRESSOR))
+    assert _overlaps_curves(control_figure(ctl)) == []
+
+
+def test_the_theta_panel_follows_the_trajectory_and_notes_what_lies_outside():
+    sp = load_spec(COMPRESSOR)
+    (run,) = api.simulate(sp, "3000rpm", t_end=0.05)
+    fig = plot_trajectories([run], "x")
+    ax_t = fig.axes[0]
+    lo, hi = ax_t.get_ylim()
+    q = np.degrees(run.theta)
+    span = q.max() - q.min()
+    assert q.min() - 0.1 * span <= lo < q.min() and q.max() < hi <= q.max() + 0.1 * span
+    theta_bar = math.degrees(run.design.theta_bar)  # 35°, far above a run near 15°
+    assert theta_bar > hi
+    assert any(t.startswith(f"θ̄ = {theta_bar:.4g}°") and t.endswith("(above the axes)") for t in _legend_texts(fig))
+
+
+def test_the_phase_portrait_is_resampled_to_the_interpolants_accuracy():
+    """θ = sin(wt) at 7 samples a period: the cubic Hermite of θ on (θ, θ') errs at most h⁴ max|θ⁗|/384,
+    the spline of θ' (inside, away from its ends) at most 5 h⁴ max|θ'⁗|/384."""
+    w = 2.0 * math.pi * 50.0
+    t = np.linspace(0.0, 0.2, 71)  # 7 samples a period
+    run = SimpleNamespace(t=t, theta=np.sin(w * t), theta_dot=w * np.cos(w * t), impacts=[], sticking=[], holds=[])
+    q, v = phase_curve(run, 8)
+    fine = np.r_[(t[:-1, None] + np.diff(t)[:, None] * np.arange(8) / 8).ravel(), t[-1]]
+    h = t[1] - t[0]
+    assert np.abs(q - np.sin(w * fine)).max() <= h**4 * w**4 / 384 * 1.001
+    inner = (fine > 0.02) & (fine < 0.18)
+    assert np.abs(v - w * np.cos(w * fine))[inner].max() <= 5 * h**4 * w**5 / 384
+    # linear joins of the samples miss by 1 − cos(π/7) of the amplitude at mid-interval: the resampling is better
+    assert np.abs(q - np.sin(w * fine)).max() < 0.1 * (1 - math.cos(math.pi / 7))
+
+
+def test_the_phase_portrait_is_not_smoothed_across_an_impact():
+    t = np.linspace(0.0, 1.0, 41)
+    jump = 0.5125  # between samples 20 and 21: θ' reverses there (a stop)
+    v = np.where(t < jump, 1.0, -0.5)
+    q = np.where(t < jump, t, jump - 0.5 * (t - jump))
+    run = SimpleNamespace(t=t, theta=q, theta_dot=v, impacts=[SimpleNamespace(t=jump)], sticking=[], holds=[])
+    q_fine, v_fine = phase_curve(run, 4)
+    assert set(np.round(v_fine, 12)) == {1.0, -0.5}  # each side exact: no spline rings over the jump
