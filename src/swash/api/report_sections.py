@@ -111,7 +111,7 @@ class Sections:
                     "bifurcation diagram: swash angle against shaft speed",
                     "Equilibria against ω over the envelope's speeds: stable solid, unstable dashed, folds and branch "
                     "points marked; the envelope's window shaded (swash bifurcate draws the same diagram with the "
-                    "practical range 0–30° shaded).")
+                    "spec's [operating] window, 0–30° without one, shaded).")
         low, high = self.d.theta_range
         self.choices.append(("bifurcation diagram", f"ω over the envelope's speeds ({self.speeds}); θ over the "
                                                     f"model's range, {math.degrees(low):.3g}° to "
