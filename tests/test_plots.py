@@ -112,9 +112,16 @@ def test_map_figure_shades_the_grid_and_draws_folds_cusps_and_the_dal_line():
     smap = api.stability_map(load_spec(CONFIGS / "table1_delta1.yaml"), "lambda:0.5:1.5", "omega:0rpm:1500rpm", grid=41)
     fig = plot_map(smap, "map")
     ax = fig.axes[0]
-    (mesh,) = ax.collections
-    assert np.array_equal(np.asarray(mesh.get_array()).reshape(41, 41), smap.grid.passed.astype(float))
-    solid = [line for line in ax.get_lines() if line.get_linestyle() == "-" and line.get_marker() in ("None", None, "")]
+    from matplotlib.collections import QuadMesh
+
+    from swash.plots.map import EDGE_COLOR
+
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    cells = np.ma.filled(np.asarray(mesh.get_array(), dtype=float).reshape(41, 41), np.nan)
+    shown = np.isfinite(cells)  # below omega_min; above it the exact edge shades (omega_min = 0 here)
+    assert np.array_equal(cells[shown], smap.grid.passed.astype(float)[shown])
+    solid = [line for line in ax.get_lines() if line.get_linestyle() == "-" and line.get_marker() in ("None", None, "")
+             and line.get_color() != EDGE_COLOR]
     assert len(solid) == len(smap.folds.curves) == 2
     dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
     assert len(dashed) == len(smap.dal_one) == 1

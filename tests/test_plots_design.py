@@ -179,3 +179,24 @@ def test_the_phase_portrait_is_not_smoothed_across_an_impact():
     run = SimpleNamespace(t=t, theta=q, theta_dot=v, impacts=[SimpleNamespace(t=jump)], sticking=[], holds=[])
     q_fine, v_fine = phase_curve(run, 4)
     assert set(np.round(v_fine, 12)) == {1.0, -0.5}  # each side exact: no spline rings over the jump
+
+
+def test_the_maps_edge_is_the_first_failure_speed_between_the_grid_points():
+    """The edge drawn is where the check's verdict flips: the design of that column passes the envelope up
+    to just below the edge and fails just above it (a check of its own, not the grid's cells)."""
+    from swash.plots.map import EDGE_COLOR
+
+    spec = load_spec(CONFIGS / "table1_delta1.yaml")
+    smap = api.stability_map(spec, "lambda:0.5:1.5", "omega:0rpm:1500rpm", grid=41)
+    ax = plot_map(smap, "map").axes[0]
+    (edge,) = [line for line in ax.get_lines() if line.get_color() == EDGE_COLOR]
+    lam, rpm = np.asarray(edge.get_xdata(), dtype=float), np.asarray(edge.get_ydata(), dtype=float)
+    failing = np.flatnonzero(np.isfinite(rpm))
+    assert len(failing) > 10 and np.ptp(np.diff(np.sort(rpm[failing]))) > 0  # not a staircase of cells
+    d = spec.to_design()
+    for i in failing[:: max(1, len(failing) // 5)]:
+        design = d.with_values(**{"lambda": float(lam[i])})
+        w, env = rpm[i] * math.pi / 30.0, smap.envelope
+        below, above = (api.check(design, omega=(env.omega_min, w * f), theta=(env.theta_min, env.theta_max))[0].passed
+                        for f in (1 - 1e-6, 1 + 1e-6))
+        assert below and not above

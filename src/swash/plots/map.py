@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..analyses.stability_map import StabilityMap
 from ..model.parameters import design_value
 from .common import axis_label, display_value, figure, plain, scale, symbol
@@ -21,6 +23,30 @@ def envelope_text(smap: StabilityMap) -> str:
             f"θ in {math.degrees(env.theta_min):.4g}°..{math.degrees(env.theta_max):.4g}°")
 
 
+EDGE_COLOR = "#8c1c1c"
+
+
+def _edge(ax, smap: StabilityMap, fx: float, fy: float) -> None:
+    """Above omega_min with an ω axis: pass up to each design's first failure speed, fail beyond it, and
+    that edge drawn as a line (the closed-form failure speeds of the check, not the grid's cells)."""
+    g, env = smap.grid, smap.envelope
+    on_x = smap.x.param == "omega"
+    other, speeds = (g.y, g.x) if on_x else (g.x, g.y)
+    w_lo, w_hi = max(env.omega_min, float(speeds[0])), float(speeds[-1])
+    if w_lo >= w_hi:
+        return
+    edge = np.clip(np.where(np.isnan(g.edge), w_hi, g.edge), w_lo, w_hi)
+    fw = fx if on_x else fy
+    fo = fy if on_x else fx
+    fill = ax.fill_betweenx if on_x else ax.fill_between
+    fill(other * fo, w_lo * fw, edge * fw, color=PASS_COLOR, alpha=SHADE_ALPHA, linewidth=0, zorder=0)
+    fill(other * fo, edge * fw, w_hi * fw, color=FAIL_COLOR, alpha=SHADE_ALPHA, linewidth=0, zorder=0)
+    inside = ~np.isnan(g.edge) & (g.edge <= w_hi)
+    line = np.where(inside, edge, np.nan) * fw
+    ax.plot(*((line, other * fo) if on_x else (other * fo, line)), color=EDGE_COLOR, linewidth=1.6, zorder=3.5,
+            label="_edge")
+
+
 def _design_point(ax, smap: StabilityMap, fx: float, fy: float) -> list:
     """The design's own point (a star), or on a speed axis its line over the envelope's speeds."""
     from matplotlib.lines import Line2D
@@ -36,7 +62,8 @@ def _design_point(ax, smap: StabilityMap, fx: float, fy: float) -> list:
     xs, ys = values[smap.x.param], values[smap.y.param]
     if xs is None or ys is None:
         return []
-    style = {"color": "k", "marker": "*", "markersize": 13, "markerfacecolor": "gold", "zorder": 7}
+    style = {"color": "darkgoldenrod", "marker": "*", "markersize": 13, "markerfacecolor": "gold",
+             "markeredgecolor": "k", "zorder": 7}
     ax.plot([xs[0] * fx, xs[1] * fx], [ys[0] * fy, ys[1] * fy], linewidth=2.2, **style)
     speeds = " over the envelope's speeds" if "omega" in values else ""
     where = ", ".join(f"{symbol(a.param)} = {display_value(a.param, values[a.param][0])}" for a in (smap.x, smap.y)
@@ -54,9 +81,16 @@ def plot_map(smap: StabilityMap, title: str):
     g = smap.grid
     fig = figure(figsize=(8.5, 6.5), layout="constrained")
     ax = fig.add_subplot()
-    ax.pcolormesh(g.x * fx, g.y * fy, g.passed.astype(float), shading="nearest",
+    shade = g.passed.astype(float)
+    if g.edge is not None:  # above omega_min the exact edge shades, the cells only below it
+        speeds_on_x = smap.x.param == "omega"
+        above = (g.x if speeds_on_x else g.y) >= smap.envelope.omega_min
+        shade[(slice(None), above) if speeds_on_x else (above, slice(None))] = np.nan
+    ax.pcolormesh(g.x * fx, g.y * fy, shade, shading="nearest",
                   cmap=ListedColormap([FAIL_COLOR, PASS_COLOR]), vmin=0.0, vmax=1.0,
                   alpha=SHADE_ALPHA, rasterized=True, zorder=0)
+    if g.edge is not None:
+        _edge(ax, smap, fx, fy)
     for c in smap.folds.curves:
         ax.plot(c.x * fx, c.y * fy, color="k", linewidth=1.5, zorder=3)
     for c in smap.dal_one:
@@ -69,6 +103,9 @@ def plot_map(smap: StabilityMap, title: str):
         Patch(color=FAIL_COLOR, alpha=SHADE_ALPHA + 0.2, label="fails"),
         Line2D([], [], color="k", linewidth=1.5, label="fold curves (f = f_θ = 0)"),
     ]
+    if smap.grid.edge is not None and np.any(~np.isnan(smap.grid.edge)):
+        handles.append(Line2D([], [], color=EDGE_COLOR, linewidth=1.6,
+                              label="pass/fail edge: the first failure speed (exact)"))
     if smap.folds.cusps:
         where = ", ".join(f"θ = {math.degrees(c.theta):.3g}°" for c in smap.folds.cusps[:4])
         handles.append(Line2D([], [], color="tab:purple", marker="^", linestyle="none", label=f"cusp ({where})"))

@@ -44,6 +44,10 @@ class VerdictGrid:
     y: np.ndarray
     passed: np.ndarray
     reason: np.ndarray
+    edge: np.ndarray | None = None
+    """With an ω axis: the first failure speed of each design along the other axis over the envelope's
+    speeds (NaN where it passes up to the top), the exact pass/fail edge above omega_min that the grid's
+    cells resolve only to a cell; None without one."""
 
     @property
     def passed_fraction(self) -> float:
@@ -80,7 +84,8 @@ def verdict_grid(d: Design, x: Axis, y: Axis, env: Envelope, n: int = DEFAULT_GR
     if x.param == "omega":
         ok, why = ok.T, why.T
     passed[:], reason[:] = ok, why
-    return VerdictGrid(xs, ys, passed, reason)
+    edge = np.where(res["passed"], np.nan, np.asarray(res["fail_speed"], dtype=float))
+    return VerdictGrid(xs, ys, passed, reason, edge)
 
 
 def _checked(d: Design, values: dict, env: Envelope, shape) -> tuple[np.ndarray, np.ndarray]:
