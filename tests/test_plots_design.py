@@ -200,3 +200,13 @@ def test_the_maps_edge_is_the_first_failure_speed_between_the_grid_points():
         below, above = (api.check(design, omega=(env.omega_min, w * f), theta=(env.theta_min, env.theta_max))[0].passed
                         for f in (1 - 1e-6, 1 + 1e-6))
         assert below and not above
+
+
+def test_loop_and_periodic_sweeps_list_their_special_points_off_the_curves():
+    from swash.plots.loop import figure as loop_figure
+
+    (result,) = api.loop(load_spec(CONFIGS / "compressor_loop.toml"), sweep="current:0A:1.2A", speeds="6000rpm")
+    fig = loop_figure(result)
+    assert result.sweep.folds and _overlaps_curves(fig) == [] and not fig.axes[0].texts
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(t.startswith("fold at ") and f"{result.sweep.folds[0].param:.6g} A" in t for t in legend)

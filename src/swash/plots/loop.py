@@ -127,9 +127,6 @@ def sweep_figure(r: LoopResult):
                  "linestyle": "none", "zorder": 6}
         ax.plot([s.param * factor], [s.displacement / CM3], **style)
         ax_p.plot([s.param * factor], [s.y[2] / BAR], **style)
-        what = "fold" if fold else f"Hopf {s.frequency / (2 * math.pi):.3g} Hz"
-        ax.annotate(what, (s.param * factor, s.displacement / CM3), textcoords="offset points", xytext=(6, 6),
-                    fontsize=7.5)
     lo, hi = (_cc(v, r) for v in r.window)
     stable = [v for sp in sw.speeds for b in sp.branches for v in b.outputs[b.stable, 3] / CM3]
     top = 1.15 * max([hi] + stable)
@@ -139,8 +136,9 @@ def sweep_figure(r: LoopResult):
 
     handles, labels = ax.get_legend_handles_labels()
     extra = [Line2D([], [], color="0.3", linestyle="--", label="unstable"),
-             Line2D([], [], marker="o", color="k", linestyle="none", label="fold"),
-             Line2D([], [], marker="D", color="tab:red", linestyle="none", label="Hopf (hunting)")]
+             Line2D([], [], marker="o", color="k", linestyle="none", label="fold" + _listed(sw.folds, sw.param)),
+             Line2D([], [], marker="D", color="tab:red", linestyle="none",
+                    label="Hopf (hunting)" + _listed(sw.hopf, sw.param))]
     ax.legend(handles=handles + extra, fontsize=8, loc="best")
     ax.set_xlabel(label)
     ax.set_ylabel("displacement [cm³/rev]")
@@ -153,6 +151,15 @@ def sweep_figure(r: LoopResult):
     found = f"{len(sw.folds)} fold{'s' * (len(sw.folds) != 1)}, {len(sw.hopf)} Hopf point{'s' * (len(sw.hopf) != 1)}"
     fig.suptitle(f"{plain(r.source.title)}: the loop's characteristic along {sw.param}\n{found}", fontsize=10.5)
     return fig
+
+
+def _listed(points, name: str, most: int = 3) -> str:
+    """Where the special points are, for the legend (not labels on the curves): " at 1.2 A (3.4 Hz), ..."."""
+    if not points:
+        return ""
+    words = [_input(name, s.param) + ("" if s.type == "fold" else f" ({s.frequency / (2 * math.pi):.3g} Hz)")
+             for s in sorted(points, key=lambda s: s.param)[:most]]
+    return " at " + ", ".join(words) + (f" and {len(points) - most} more" if len(points) > most else "")
 
 
 def step_figure(r: LoopResult):

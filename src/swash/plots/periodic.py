@@ -134,14 +134,14 @@ def sweep_figure(result: PeriodicResult):
     axes[2].set_ylabel("max |μ|")
     axes[2].set_xlabel(label)
     axes[2].legend(fontsize=8, loc="best")
-    for s in sw.special_points:
+    for j, s in enumerate(sw.special_points):  # named in the top panel's legend, not labelled over the data
         at = s.param / scale
         color = SPECIAL_COLORS.get(s.type, "k")
         for a in axes:
-            a.axvline(at, color=color, linewidth=1.0, alpha=0.8)
-        axes[0].annotate(f"{SPECIAL_WORDS.get(s.type, s.type)}\n{at:.5g} {unit}", (at, 0.97),
-                         xycoords=("data", "axes fraction"), xytext=(4, 0), textcoords="offset points",
-                         fontsize=7.5, va="top", color=color)
+            a.axvline(at, color=color, linewidth=1.0, alpha=0.8,
+                      label=f"{SPECIAL_WORDS.get(s.type, s.type)} at {at:.5g} {unit}" if a is axes[0] else None)
+    if sw.special_points:
+        axes[0].legend(fontsize=8, loc="best")
     for a in axes:
         a.grid(True, alpha=0.3)
     for a in axes[:-1]:

@@ -11,11 +11,11 @@ from .common import data_limits, figure, operating, plain, reference_line, windo
 
 MAX_LINES = 40
 """Past this many runs, MAX_LINES of them are drawn (evenly chosen) over the band of all of them."""
-REFINE = 8
+REFINE = 4
 """The phase portrait draws this many points per sample interval (between the samples: the cubic Hermite
 of θ on θ and its derivative θ', a cubic spline of θ'), so that the cylinders' pulses, a few samples each
 on the uniform grid, draw as loops rather than polygons."""
-PHASE_POINTS = 400_000
+PHASE_POINTS = 200_000
 """At most this many resampled points over all the phase portrait's lines (fewer per interval past it)."""
 
 
