@@ -92,8 +92,8 @@ def test_simulation_figure_draws_the_run_its_speed_and_the_lost_branch():
     labels = [line.get_label() for line in ax_t.get_lines()]
     lost = [line for line in ax_t.get_lines() if line.get_label().startswith("equilibrium branch lost")]
     assert len(lost) == 1 and lost[0].get_xdata()[0] == pytest.approx(run.summary.branch_lost_time)
-    assert "predicted equilibrium at the final ω" in labels
-    (eq_line,) = [line for line in ax_t.get_lines() if line.get_label() == "predicted equilibrium at the final ω"]
+    (eq_line,) = [line for line in ax_t.get_lines() if line.get_label().startswith("predicted equilibrium at the final ω")]
+    assert eq_line.get_label() in labels
     assert eq_line.get_ydata()[0] == pytest.approx(math.degrees(run.summary.equilibrium))
     assert not_blank(rendered(fig))
 

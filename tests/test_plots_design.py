@@ -15,7 +15,8 @@ from swash.plots.common import displacement_cc
 from swash.plots.control import figure as control_figure
 from swash.plots.map import plot_map
 from swash.plots.periodic import figure as periodic_figure
-from swash.plots.simulation import phase_curve, plot_trajectories
+from swash.plots.common import MARGIN
+from swash.plots.simulation import THETA_LEAST, phase_curve, plot_trajectories
 
 from support import CONFIGS
 
@@ -148,8 +149,8 @@ def test_the_theta_panel_follows_the_trajectory_and_notes_what_lies_outside():
     ax_t = fig.axes[0]
     lo, hi = ax_t.get_ylim()
     q = np.degrees(run.theta)
-    span = q.max() - q.min()
-    assert q.min() - 0.1 * span <= lo < q.min() and q.max() < hi <= q.max() + 0.1 * span
+    pad = max(MARGIN * (q.max() - q.min()), THETA_LEAST)  # a margin of the span, or the least one
+    assert (lo, hi) == pytest.approx((q.min() - pad, q.max() + pad), abs=1e-9)
     theta_bar = math.degrees(run.design.theta_bar)  # 35°, far above a run near 15°
     assert theta_bar > hi
     assert any(t.startswith(f"θ̄ = {theta_bar:.4g}°") and t.endswith("(above the axes)") for t in _legend_texts(fig))

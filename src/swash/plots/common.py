@@ -45,14 +45,15 @@ def window_label(env: Envelope) -> str:
     return f"{where} θ {lo:.4g}°-{hi:.4g}°"
 
 
-def data_limits(values, margin: float = MARGIN, least: float = 1e-6) -> tuple[float, float]:
-    """Axis limits that follow the finite values with ``margin`` of their span either side (at least ``least``)."""
+def data_limits(values, margin: float = MARGIN, least: float = 0.0) -> tuple[float, float]:
+    """Axis limits that follow the finite values with ``margin`` of their span either side, and at least
+    ``least`` (in the values' unit; a relative 1e-9 when 0) so that a flat run gets a readable axis."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if not v.size:
         return 0.0, 1.0
     lo, hi = float(v.min()), float(v.max())
-    pad = max(margin * (hi - lo), least * max(1.0, abs(lo), abs(hi)))
+    pad = max(margin * (hi - lo), least, 1e-9 * max(1.0, abs(lo), abs(hi)))
     return lo - pad, hi + pad
 
 

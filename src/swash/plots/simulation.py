@@ -15,6 +15,8 @@ REFINE = 4
 """The phase portrait draws this many points per sample interval (between the samples: the cubic Hermite
 of θ on θ and its derivative θ', a cubic spline of θ'), so that the cylinders' pulses, a few samples each
 on the uniform grid, draw as loops rather than polygons."""
+THETA_LEAST = 0.1
+"""The θ axes span at least this much [deg] either side of the runs (a plate held by friction is flat)."""
 PHASE_POINTS = 200_000
 """At most this many resampled points over all the phase portrait's lines (fewer per interval past it)."""
 
@@ -99,9 +101,11 @@ def _lines(fig, ax_t, ax_p, runs) -> None:
 def _scale_to_data(ax_t, ax_p, runs) -> None:
     """θ's limits follow the runs (with margins), not the reference lines: those outside go to the legend."""
     theta = np.degrees(np.concatenate([r.theta for r in runs]))
-    ax_t.set_ylim(*data_limits(theta))
-    ax_p.set_xlim(*data_limits(theta))
-    ax_p.set_ylim(*data_limits(np.degrees(np.concatenate([r.theta_dot for r in runs])), least=1e-3))
+    ax_t.set_ylim(*data_limits(theta, least=THETA_LEAST))  # a plate held still: ± THETA_LEAST about it
+    ax_p.set_xlim(*data_limits(theta, least=THETA_LEAST))
+    ax_p.set_ylim(*data_limits(np.degrees(np.concatenate([r.theta_dot for r in runs])), least=1.0))
+    for ax, axis in ((ax_t, "y"), (ax_p, "x")):
+        ax.ticklabel_format(axis=axis, useOffset=False)
 
 
 def _marks(ax_t, ax_p, runs) -> None:
@@ -122,7 +126,8 @@ def _marks(ax_t, ax_p, runs) -> None:
                            linewidth=2.0, alpha=0.6)
     finals = sorted({round(r.summary.equilibrium, 12) for r in runs if r.summary.equilibrium is not None})
     for j, eq in enumerate(finals):
-        reference_line(ax_t, math.degrees(eq), "predicted equilibrium at the final ω" if j == 0 else "_",
+        reference_line(ax_t, math.degrees(eq), f"predicted equilibrium at the final ω, {math.degrees(eq):.5g}°"
+                       if j == 0 else "_",
                        color="tab:green", linestyle="--", linewidth=1.0)
         ax_p.plot([math.degrees(eq)], [0.0], marker="*", color="tab:green", markersize=12, linestyle="none")
     for run in runs:
