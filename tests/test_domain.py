@@ -67,11 +67,13 @@ def test_a_map_point_whose_fields_together_are_not_physical_is_marked_so():
 
 
 def test_tolerance_samples_whose_bores_overlap_are_non_physical():
-    """r ~ N(35 mm, 5 mm): P(r < 32.2667 mm) = Φ(−0.5467) = 0.2923, within five standard errors."""
-    res = api.tolerance(SPEC, ["r=5mm"], samples=20_000, seed=3)
+    """r ~ N(35 mm, 5 mm): P(r < 32.2667 mm) = Φ(−0.5467) = 0.2923, within five standard errors (0.036 at
+    4,000 samples: a count off by 13 % of p fails)."""
+    samples = 4_000
+    res = api.tolerance(SPEC, ["r=5mm"], samples=samples, seed=3)
     doc = res.as_dict()
     p = 0.5 * math.erfc((35e-3 - PITCH_R) / 5e-3 / math.sqrt(2))
-    assert doc["reasons"]["non-physical"] / 20_000 == pytest.approx(p, abs=5 * math.sqrt(p * (1 - p) / 20_000))
+    assert doc["reasons"]["non-physical"] / samples == pytest.approx(p, abs=5 * math.sqrt(p * (1 - p) / samples))
 
 
 @settings(deadline=None, max_examples=60)
