@@ -211,6 +211,7 @@ def _show_step(r) -> None:
     row("initial θ / Pc", f"{_deg(a.theta)} / {a.crankcase / BAR:.6g}", "deg / bar", "the steady state at U0")
     row("final θ / Pc", f"{_deg(st.final[0])} / {st.final[2] / BAR:.6g}", "deg / bar", "the run's last state")
     if b is not None:
-        row("steady at U1 θ / Pc", f"{_deg(b.theta)} / {b.crankcase / BAR:.6g}", "deg / bar",
+        name = "band edge at U1 θ / Pc" if r.design.friction_static else "steady at U1 θ / Pc"
+        row(name, f"{_deg(b.theta)} / {b.crankcase / BAR:.6g}", "deg / bar",
             f"final − steady: {math.degrees(st.final[0] - b.theta):+.2g}°, {(st.final[2] - b.crankcase) / BAR:+.2g} bar")
     out.print(table)

@@ -205,7 +205,7 @@ def step_figure(r: LoopResult):
         ax.plot(t, values, color="tab:blue", linewidth=1.6)
         ax.axhline(of(st.initial), color="0.45", linestyle=":", linewidth=1.0, label="steady at U0")
         if st.target is not None:
-            ax.axhline(of(st.target), color="tab:green", linestyle="--", linewidth=1.0, label="steady at U1")
+            ax.axhline(of(st.target), color="tab:green", linestyle="--", linewidth=1.0, label="band edge at U1" if r.design.friction_static else "steady at U1")
         ax.set_ylabel(label)
         ax.set_xlabel("time t [s]")
         ax.set_xlim(t[0], t[-1])

@@ -104,6 +104,8 @@ def step_figures(t: np.ndarray, x: np.ndarray, x0: float, x1: float) -> tuple:
         level = 1.0 + SETTLE if s[k] > 1.0 else 1.0 - SETTLE
         settle = float(t[k] + (level - s[k]) * (t[k + 1] - t[k]) / (s[k + 1] - s[k]))
     beyond = max(float(np.max(s)) - 1.0, 0.0)
+    if beyond * abs(change) <= 10.0 * RTOL * max(abs(x0), abs(x1)):  # below the run's noise: none
+        beyond = 0.0
     return rise, settle, beyond, beyond * abs(change)
 
 
