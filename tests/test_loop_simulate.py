@@ -207,3 +207,18 @@ def test_a_loop_with_friction_comes_to_rest_inside_its_band(tmp_path):
     last = row["friction_holds"][-1]
     assert last["t_end"] == pytest.approx(30.0) and lo - 1e-9 <= row["final_theta"] <= hi + 1e-9
     assert row["final_theta"] == last["theta"] and len(row["friction_holds"]) >= 2
+
+
+def test_a_loop_with_friction_released_outside_its_band_slides_into_it(tmp_path):
+    """From rest at 20°, above the band at 3000 rpm (11.9° to 14.6°), the plate slides at once (no hold at t = 0)
+    and comes to rest inside the band."""
+    spec = CONFIGS / "compressor_loop_friction.toml"
+    done = _run(str(spec), "--omega", "3000rpm", "--theta0", "20deg", "--t-end", "20s", "--json", "--out",
+                str(tmp_path / "out"))
+    assert done.exit_code == 0, done.output
+    (row,) = json.loads(done.stdout)
+    assert row["friction_holds"] and row["friction_holds"][0]["t_start"] > 0.0
+    band = CliRunner().invoke(make_app(("loop",)), ["loop", str(spec), "--omega", "3000rpm", "--json", "--out",
+                                                    str(tmp_path / "band")])
+    lo, hi = json.loads(band.stdout)[0]["friction_band"]["theta"]
+    assert lo - 1e-9 <= row["final_theta"] <= hi + 1e-9

@@ -96,6 +96,8 @@ class FrictionEvents:
     def _hold(self, idx) -> None:
         """Rows idx stick: frozen whole (the pair alone), or held with their other states going on."""
         b = self.b
+        if idx.size == 0:
+            return
         self.s.slide[idx] = 0.0
         if not self.s.hold_states:
             b.events.stick(idx, 0.0)
