@@ -64,6 +64,20 @@ def _narrow(x, v, left):
     return np.where(k > 0, x[rows, k - 1], left), x[rows, k]
 
 
+def first_crossing(rows: np.ndarray, gap) -> tuple[np.ndarray, np.ndarray]:
+    """The rows whose ``gap(sub)`` (a function of x (j, n) in [0, 1], one row of sub each) turns negative
+    within the step, and x in (0, 1] of the first time in each: sampled at SECTIONS points, then refined."""
+    if rows.size == 0:
+        return rows, np.empty(0)
+    x = _nodes(np.zeros(rows.size), np.ones(rows.size))
+    v = gap(rows)(x)
+    hit = (v < 0).any(axis=1)
+    if not hit.any():
+        return rows[hit], np.empty(0)
+    left, right = _narrow(x[hit], v[hit], 0.0)
+    return rows[hit], _refine(gap(rows[hit]), left, right)
+
+
 def _refine(value, left, right):
     """Multisection: shrink brackets with value(left) >= 0 > value(right) onto a sign change.
 
@@ -132,16 +146,7 @@ class StopEvents:
             F_rows, q_rows = Fq[:, rows, None], q_old[rows, None]
             return lambda x: np.minimum.reduce(_gaps(interpolate(F_rows, q_rows, x), *bounds))
 
-        rows = np.flatnonzero(self.has_events[idx] if near is None else near)
-        if rows.size == 0:
-            return rows, np.empty(0)
-        x = _nodes(np.zeros(rows.size), np.ones(rows.size))
-        v = gap(rows)(x)
-        hit = (v < 0).any(axis=1)
-        if not hit.any():
-            return rows[hit], np.empty(0)
-        left, right = _narrow(x[hit], v[hit], 0.0)
-        return rows[hit], _refine(gap(rows[hit]), left, right)
+        return first_crossing(np.flatnonzero(self.has_events[idx] if near is None else near), gap)
 
     def may_cross(self, idx, h, y, f, y_new, f_new):
         """Rows idx whose accepted step (length h, from state y and derivative f to y_new, f_new)

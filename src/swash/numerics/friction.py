@@ -123,11 +123,7 @@ class FrictionEvents:
     def locate_release(self, idx, t, h, F, y_old, interpolate) -> tuple[np.ndarray, np.ndarray]:
         """Positions in idx of held rows whose step takes |N| past M_s, and x in (0, 1] of the first time
         (N on the dense output of every state)."""
-        from .events import _narrow, _nodes, _refine
-
-        rows = np.flatnonzero(self.s.held[idx])
-        if rows.size == 0:
-            return rows, np.empty(0)
+        from .events import first_crossing
 
         def gap(sub):
             def g(x):
@@ -139,13 +135,7 @@ class FrictionEvents:
                 return self.s.static[idx[sub], None] - np.abs(N)
             return g
 
-        x = _nodes(np.zeros(rows.size), np.ones(rows.size))
-        g = gap(rows)(x)
-        hit = (g < 0).any(axis=1)
-        if not hit.any():
-            return rows[hit], np.empty(0)
-        left, right = _narrow(x[hit], g[hit], 0.0)
-        return rows[hit], _refine(gap(rows[hit]), left, right)
+        return first_crossing(np.flatnonzero(self.s.held[idx]), gap)
 
     def pin(self, idx, y_new) -> None:
         """Held rows of idx end their step where they were held, q' = 0, to the last bit (the stepper's linear
@@ -184,23 +174,13 @@ class FrictionEvents:
 
     def locate(self, idx, Fv, v_old, interpolate, near) -> tuple[np.ndarray, np.ndarray]:
         """Positions in idx of the steps in which s q' turns negative, and x in (0, 1] of the first time."""
-        from .events import _narrow, _nodes, _refine
-
-        rows = np.flatnonzero(near)
-        if rows.size == 0:
-            return rows, np.empty(0)
+        from .events import first_crossing
 
         def gap(sub):
             s, F, v = self.s.slide[idx[sub], None], Fv[:, sub, None], v_old[sub, None]
             return lambda x: s * interpolate(F, v, x)
 
-        x = _nodes(np.zeros(rows.size), np.ones(rows.size))
-        g = gap(rows)(x)
-        hit = (g < 0).any(axis=1)
-        if not hit.any():
-            return rows[hit], np.empty(0)
-        left, right = _narrow(x[hit], g[hit], 0.0)
-        return rows[hit], _refine(gap(rows[hit]), left, right)
+        return first_crossing(np.flatnonzero(near), gap)
 
     def decide(self, idx, t, y) -> np.ndarray:
         """At a reversal of rows idx (times t, states y there): True where the step must end there (the row
