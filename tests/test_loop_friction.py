@@ -19,12 +19,10 @@ from typer.testing import CliRunner
 from swash.analyses.loop.sweep import band_edges, trace_speed
 from swash.cli import make_app
 from swash.io.spec_files import load_spec
-from swash.model.crankcase import blow_by, loop_of, orifice_flow
 from swash.model.equations import static_moment
-from swash.model.gas_load import cycle_of
 from swash.model.loop import LoopSystem
 
-from support import CONFIGS
+from support import CONFIGS, ecv_current
 
 RPM = math.pi / 30.0
 WINDOW = (math.radians(3.0), math.radians(26.5))
@@ -44,13 +42,7 @@ def _edge_current(d, w: float, theta: float, sign: int) -> tuple[float, float]:
                     xtol=1e-9, rtol=1e-15)
     nar = d.n * math.pi * d.bore**2 / 4.0 * d.r
     pc = smooth + sign * d.friction_static * math.cos(theta) ** 2 / nar
-    lp, gas = loop_of(d), cycle_of(d)
-    bleed = float(orifice_flow(pc, d.suction, lp.bleed_area, lp.discharge_coefficient, d.kappa, lp.gas_constant,
-                               lp.temperature))
-    unit = float(orifice_flow(d.discharge, pc, 1.0, lp.discharge_coefficient, d.kappa, lp.gas_constant,
-                              lp.temperature))
-    area = (bleed - float(blow_by(theta, pc, gas, lp)["value"])) / unit
-    return (d.set_point - d.suction - d.band * area / d.max_area) / d.set_point_per_ampere, pc
+    return ecv_current(d, theta, pc), pc
 
 
 def test_the_band_edges_against_the_explicit_edge(tmp_path):

@@ -19,13 +19,13 @@ from scipy.optimize import brentq, fsolve
 
 from swash.analyses.loop.sweep import trace_speed
 from swash.io.spec_files import load_spec
-from swash.model.crankcase import blow_by, crankcase_rate, loop_of, orifice_flow, suction_rate
+from swash.model.crankcase import crankcase_rate, loop_of, suction_rate
 from swash.model.equations import static_moment
 from swash.model.gas_load import cycle_of
 from swash.model.loop import LoopSystem
 from swash.numerics.integrate import integrate_batch
 
-from support import CONFIGS
+from support import CONFIGS, ecv_current
 
 RPM = math.pi / 30.0
 WINDOW = (math.radians(3.0), math.radians(26.5))
@@ -35,15 +35,8 @@ HUNTING = load_spec(CONFIGS / "compressor_loop_hunting.toml").to_design()
 
 def _explicit_current(d, w, theta):
     """(I, Pc) of the steady state at θ with Ps given: the plate at rest sets Pc, the balance the valve area."""
-    s = LoopSystem(d, w)
-    pc = float(s.balance_crankcase(theta, d.suction))
-    lp, gas = loop_of(d), cycle_of(d)
-    bleed = float(orifice_flow(pc, d.suction, lp.bleed_area, lp.discharge_coefficient, d.kappa, lp.gas_constant,
-                               lp.temperature))
-    unit = float(orifice_flow(d.discharge, pc, 1.0, lp.discharge_coefficient, d.kappa, lp.gas_constant,
-                              lp.temperature))
-    area = (bleed - float(blow_by(theta, pc, gas, lp)["value"])) / unit
-    return (d.set_point - d.suction - d.band * area / d.max_area) / d.set_point_per_ampere, pc
+    pc = float(LoopSystem(d, w).balance_crankcase(theta, d.suction))
+    return ecv_current(d, theta, pc), pc
 
 
 def test_a_fold_against_brentq_on_the_determinant():
