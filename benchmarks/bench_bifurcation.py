@@ -80,7 +80,7 @@ def brute_force(d) -> list[tuple[float, float]]:
 
 def continuation(d) -> list[tuple[float, float]]:
     diagram = bifurcate(d, "omega", (0.0, W_MAX))
-    return sorted((s.param, s.theta) for s in diagram.special_points if s.type == "fold")
+    return sorted((s.param, float(s.y[0])) for s in diagram.special_points if s.type == "fold")
 
 
 def best_of(fn, repeats: int) -> float:

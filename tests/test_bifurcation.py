@@ -52,14 +52,14 @@ def test_fig2_pitchfork_at_lambda_one():
     """Fig. 2 (ρ = 0, k = 0): a subcritical pitchfork at λ = 1, θ = 0."""
     diagram = paper(2)
     (bp,) = of_type(diagram, "branch_point")
-    assert bp.param == pytest.approx(1.0, rel=1e-12) and abs(bp.theta) < 1e-12
+    assert bp.param == pytest.approx(1.0, rel=1e-12) and abs(bp.y[0]) < 1e-12
     assert not of_type(diagram, "fold")
     # subcritical: the side branches cos θ = 1/λ exist for λ > 1 and are unstable
-    side = [b for b in diagram.branches if np.ptp(b.theta) > 0.1 and np.all(np.abs(b.theta) < 3)]
-    assert side and all(not b.stable[np.abs(b.theta) > 0.05].any() for b in side)
+    side = [b for b in diagram.branches if np.ptp(b.y[:, 0]) > 0.1 and np.all(np.abs(b.y[:, 0]) < 3)]
+    assert side and all(not b.stable[np.abs(b.y[:, 0]) > 0.05].any() for b in side)
     for b in side:
-        mask = np.abs(b.theta) > 1e-3
-        np.testing.assert_allclose(np.cos(b.theta[mask]), 1 / b.param[mask], rtol=1e-10)
+        mask = np.abs(b.y[:, 0]) > 1e-3
+        np.testing.assert_allclose(np.cos(b.y[:, 0][mask]), 1 / b.param[mask], rtol=1e-10)
 
 
 def test_fig3_two_pitchforks_at_closed_form():
@@ -98,15 +98,15 @@ def test_fig5_spring_unfolds_pitchfork_into_saddle_nodes():
         ]
 
     for s in folds:
-        t, lam = fsolve(system, [s.theta, s.param], xtol=1e-14)
-        assert s.param == pytest.approx(lam, rel=1e-10) and s.theta == pytest.approx(t, abs=1e-9)
+        t, lam = fsolve(system, [s.y[0], s.param], xtol=1e-14)
+        assert s.param == pytest.approx(lam, rel=1e-10) and s.y[0] == pytest.approx(t, abs=1e-9)
 
 
 @pytest.mark.parametrize("fig, count", [(6, 2), (7, 3)])
 def test_fig6_fig7_folds_against_closed_form(fig, count):
     """Figs. 6-7: every fold in 0..1500 rpm, located to 1e-12 relative in ω."""
     diagram = paper(fig)
-    found = sorted((s.param, s.theta) for s in of_type(diagram, "fold"))
+    found = sorted((s.param, s.y[0]) for s in of_type(diagram, "fold"))
     expected = omega_folds_closed_form(diagram.design)
     assert len(found) == len(expected) == count
     for (w, t), (we, te) in zip(found, expected):
@@ -136,7 +136,7 @@ def test_fig7_loses_the_stable_branch_near_zero():
         diagram = paper(fig)
         top = diagram.param_range[1]
         near_zero = [
-            b for b in diagram.branches if np.any((np.abs(b.param - top) < 1e-9) & b.stable & (np.abs(b.theta) < math.pi / 6))
+            b for b in diagram.branches if np.any((np.abs(b.param - top) < 1e-9) & b.stable & (np.abs(b.y[:, 0]) < math.pi / 6))
         ]
         assert bool(near_zero) is survives
 
@@ -154,7 +154,7 @@ def test_every_point_is_an_equilibrium_with_consistent_stability(fig):
         return static_moment(theta, w, d.with_values(**{diagram.param: float(p)}))
 
     for b in diagram.branches:
-        for t, p, st in zip(b.theta, b.param, b.stable):
+        for t, p, st in zip(b.y[:, 0], b.param, b.stable):
             dd = d if diagram.param == "omega" else d.with_values(**{diagram.param: float(p)})
             ww = p if diagram.param == "omega" else w
             a = dd.rho + dd.mG * dd.l**2
@@ -166,14 +166,14 @@ def test_every_point_is_an_equilibrium_with_consistent_stability(fig):
                 assert bool(st) == (slope > 0)
     for s in of_type(diagram, "fold"):
         h = 1e-7
-        assert abs(moment(s.theta, s.param)) < 1e-10
-        assert abs(moment(s.theta + h, s.param) - moment(s.theta - h, s.param)) / (2 * h) < 1e-6
+        assert abs(moment(s.y[0], s.param)) < 1e-10
+        assert abs(moment(s.y[0] + h, s.param) - moment(s.y[0] - h, s.param)) / (2 * h) < 1e-6
 
 
 def test_edge_branches_when_k_is_zero():
     """θ = ±180° is an equilibrium for every λ when k = 0: both window edges are branches."""
     diagram = paper(3)
-    edges = [b for b in diagram.branches if np.allclose(np.abs(b.theta), math.pi, atol=1e-12)]
+    edges = [b for b in diagram.branches if np.allclose(np.abs(b.y[:, 0]), math.pi, atol=1e-12)]
     assert len(edges) == 2
 
 
@@ -181,8 +181,8 @@ def test_converted_twin_has_the_same_omega_diagram():
     d = table1(1.0, 0)
     twin = convert(d, 1).design
     a, b = bifurcate(d, "omega"), bifurcate(twin, "omega")
-    fa = sorted((s.type, s.param, s.theta) for s in a.special_points)
-    fb = sorted((s.type, s.param, s.theta) for s in b.special_points)
+    fa = sorted((s.type, s.param, s.y[0]) for s in a.special_points)
+    fb = sorted((s.type, s.param, s.y[0]) for s in b.special_points)
     assert [t for t, *_ in fa] == [t for t, *_ in fb]
     for (_, pa, ta), (_, pb, tb) in zip(fa, fb):
         assert pb == pytest.approx(pa, rel=1e-10) and tb == pytest.approx(ta, abs=1e-9)
@@ -198,7 +198,7 @@ def test_parameters_follow_closed_form(param):
     f = EquilibriumProblem.for_design(d, 400 * RPM, param)
     checked = 0
     for b in diagram.branches:
-        for t, p in zip(b.theta[::7], b.param[::7]):
+        for t, p in zip(b.y[:, 0][::7], b.param[::7]):
             roots = f.parameter_roots(float(t))
             assert any(math.isclose(p, r, rel_tol=1e-9, abs_tol=1e-12) for r in roots)
             checked += 1
@@ -270,7 +270,7 @@ def test_a_close_fold_pair_is_found_in_every_window(k, lam, theta, pc_range):
     against a brentq on dPc/dθ of the control curve written out here."""
     d, w = _nine_piston(k, lam), 6000 * RPM
     diagram = bifurcate(d, "crankcase", pc_range, theta, w)
-    found = sorted(of_type(diagram, "fold"), key=lambda s: s.theta)
+    found = sorted(of_type(diagram, "fold"), key=lambda s: s.y[0])
     assert diagram.unlocated == ()
     pc = _notes_control_curve(d, w)
 
@@ -283,7 +283,7 @@ def test_a_close_fold_pair_is_found_in_every_window(k, lam, theta, pc_range):
     assert len(exact) == 2 and len(found) == 2
     for sp, th in zip(found, exact):
         # the central difference of the oracle's slope leaves ~1e-8 rad at a fold (h² times a third derivative)
-        assert sp.theta == pytest.approx(th, abs=1e-7)
+        assert sp.y[0] == pytest.approx(th, abs=1e-7)
         assert sp.param == pytest.approx(pc(th), rel=1e-11)
 
 

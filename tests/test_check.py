@@ -43,13 +43,13 @@ def test_delta1_leaves_the_30_degree_window_at_the_hand_worked_speed():
 def test_delta1_with_a_60_degree_window_fails_at_the_bifurcate_fold():
     (r,) = check([table1(1.0, 1)], WINDOW_60)
     folds = [s for s in bifurcate(table1(1.0, 1), "omega").special_points if s.type == "fold"]
-    operating = min(folds, key=lambda s: abs(s.theta - math.radians(42)))
+    operating = min(folds, key=lambda s: abs(s.y[0] - math.radians(42)))
     assert not r.passed and r.reason == "fold"
     assert r.fail_speed == pytest.approx(operating.param, rel=1e-10)
-    assert r.fail_theta == pytest.approx(operating.theta, abs=1e-8)
+    assert r.fail_theta == pytest.approx(operating.y[0], abs=1e-8)
     assert r.margin == pytest.approx(operating.param - 1500 * RPM, rel=1e-10)
     # a run back down returns where the upper branch folds (Fig. 7: 494.1 rpm)
-    upper = min(folds, key=lambda s: abs(s.theta - math.radians(91)))
+    upper = min(folds, key=lambda s: abs(s.y[0] - math.radians(91)))
     assert r.return_speed == pytest.approx(upper.param, rel=1e-9)
 
 
@@ -95,10 +95,10 @@ def test_check_agrees_with_continuation_on_random_designs():
         (r,) = check([d], env)
         diagram = bifurcate(d, "omega", (0.0, 1500 * RPM))
         # the branch through the rest state (θ̄, ω = 0)
-        start = [b for b in diagram.branches if np.any((np.abs(b.param) < 1e-12) & (np.abs(b.theta - d.theta_bar) < 1e-9))]
+        start = [b for b in diagram.branches if np.any((np.abs(b.param) < 1e-12) & (np.abs(b.y[:, 0] - d.theta_bar) < 1e-9))]
         assert len(start) == 1
         folds = [s for s in diagram.special_points if s.type == "fold"
-                 and np.any((start[0].param == s.param) & (start[0].theta == s.theta))]
+                 and np.any((start[0].param == s.param) & (start[0].y[:, 0] == s.y[0]))]
         if r.reason == "fold":
             assert any(math.isclose(r.fail_speed, s.param, rel_tol=1e-10) for s in folds)
             compared += 1

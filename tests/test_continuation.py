@@ -98,14 +98,14 @@ P_FOLD = 3 * (EPS / 2) ** (2 / 3)
 def assert_on_curve(problem, diagram_or_branches, tol=1e-12):
     branches = getattr(diagram_or_branches, "branches", diagram_or_branches)
     for b in branches:
-        assert b.x.shape == b.p.shape and b.x.ndim == 1 and len(b.x) >= 2
-        assert np.all(np.abs(problem.f(b.x, b.p)) < tol)
+        assert b.param.ndim == 1 and b.y.shape == (len(b.param), 1) and len(b.param) >= 2
+        assert np.all(np.abs(problem.f(b.y[:, 0], b.param)) < tol)
 
 
 def assert_in_window(window, branches, tol=1e-9):
     for b in branches:
-        assert np.all(b.x >= window.x_lo - tol * window.sx) and np.all(b.x <= window.x_hi + tol * window.sx)
-        assert np.all(b.p >= window.p_lo - tol * window.sp) and np.all(b.p <= window.p_hi + tol * window.sp)
+        assert np.all(b.y[:, 0] >= window.x_lo - tol * window.sx) and np.all(b.y[:, 0] <= window.x_hi + tol * window.sx)
+        assert np.all(b.param >= window.p_lo - tol * window.sp) and np.all(b.param <= window.p_hi + tol * window.sp)
 
 
 def on_edge(window, x, p):
@@ -117,7 +117,7 @@ def of_type(diagram, typ):
 
 
 def contains_point(branch, x, p, tol=1e-14):
-    return bool(np.any((np.abs(branch.x - x) <= tol) & (np.abs(branch.p - p) <= tol)))
+    return bool(np.any((np.abs(branch.y[:, 0] - x) <= tol) & (np.abs(branch.param - p) <= tol)))
 
 
 # ---------------------------------------------------------------------------
@@ -133,13 +133,13 @@ def test_fold_parabola():
     assert not of_type(d, "branch_point")
     (fold,) = of_type(d, "fold")
     assert isinstance(fold, SpecialPoint) and fold.branch == 0
-    assert abs(fold.x) < 1e-12 and abs(fold.p) < 1e-12
-    assert contains_point(b, fold.x, fold.p)
+    assert abs(fold.y[0]) < 1e-12 and abs(fold.param) < 1e-12
+    assert contains_point(b, fold.y[0], fold.param)
     # curve order: x is monotonic along p = -x^2; both ends clipped onto x = -1, 1
-    assert np.all(np.diff(b.x) > 0) or np.all(np.diff(b.x) < 0)
-    assert sorted([b.x[0], b.x[-1]]) == [-1.0, 1.0]
+    assert np.all(np.diff(b.y[:, 0]) > 0) or np.all(np.diff(b.y[:, 0]) < 0)
+    assert sorted([b.y[0, 0], b.y[-1, 0]]) == [-1.0, 1.0]
     assert b.ends == ("edge", "edge") and not b.closed
-    assert abs(b.p[0] + 1) < 1e-12 and abs(b.p[-1] + 1) < 1e-12
+    assert abs(b.param[0] + 1) < 1e-12 and abs(b.param[-1] + 1) < 1e-12
 
 
 def test_trace_branch_from_a_point_finds_fold_and_both_ends():
@@ -148,12 +148,12 @@ def test_trace_branch_from_a_point_finds_fold_and_both_ends():
     assert isinstance(b, Branch)
     assert_on_curve(prob, [b])
     assert [s.type for s in sps] == ["fold"]
-    assert abs(sps[0].x) < 1e-12 and abs(sps[0].p) < 1e-12
-    assert sorted([b.x[0], b.x[-1]]) == [-1.0, 1.0]
+    assert abs(sps[0].y[0]) < 1e-12 and abs(sps[0].param) < 1e-12
+    assert sorted([b.y[0, 0], b.y[-1, 0]]) == [-1.0, 1.0]
     # smooth: successive points closer than the default ds_max (normalised)
-    step = np.hypot(np.diff(b.x) / w.sx, np.diff(b.p) / w.sp)
+    step = np.hypot(np.diff(b.y[:, 0]) / w.sx, np.diff(b.param) / w.sp)
     assert step.max() <= 0.01 * math.sqrt(2) * 1.01
-    assert 50 < len(b.x) < 500
+    assert 50 < len(b.y[:, 0]) < 500
 
 
 def test_corner_exit_is_exact():
@@ -163,7 +163,7 @@ def test_corner_exit_is_exact():
     b = d.branches[0]
     assert_on_curve(prob, d)
     for i in (0, -1):
-        assert abs(abs(b.x[i]) - 1) < 1e-12 and abs(b.p[i] + 1) < 1e-12
+        assert abs(abs(b.y[:, 0][i]) - 1) < 1e-12 and abs(b.param[i] + 1) < 1e-12
 
 
 # ---------------------------------------------------------------------------
@@ -173,9 +173,9 @@ def test_corner_exit_is_exact():
 def classify_pitchfork(d):
     line, parabola = [], []
     for b in d.branches:
-        if np.all(b.x == 0.0):
+        if np.all(b.y[:, 0] == 0.0):
             line.append(b)
-        elif np.allclose(b.p, b.x ** 2, atol=1e-12):
+        elif np.allclose(b.param, b.y[:, 0] ** 2, atol=1e-12):
             parabola.append(b)
         else:
             raise AssertionError(f"unexpected branch {b}")
@@ -188,17 +188,17 @@ def test_pitchfork():
     assert_on_curve(prob, d)
     line, parabola = classify_pitchfork(d)
     assert len(line) == 1 and len(parabola) == 1        # nothing traced twice
-    assert line[0].p.min() == -1.0 and line[0].p.max() == 1.0
+    assert line[0].param.min() == -1.0 and line[0].param.max() == 1.0
     par = parabola[0]
-    assert abs(par.x.min() + 1) < 1e-12 and abs(par.x.max() - 1) < 1e-12
+    assert abs(par.y[:, 0].min() + 1) < 1e-12 and abs(par.y[:, 0].max() - 1) < 1e-12
     assert par.ends == ("edge", "edge")
     (bp,) = d.special_points                            # listed once, no fold
     assert bp.type == "branch_point"
-    assert abs(bp.x) < 1e-12 and abs(bp.p) < 1e-12
-    assert contains_point(line[0], bp.x, bp.p) and contains_point(par, bp.x, bp.p)
+    assert abs(bp.y[0]) < 1e-12 and abs(bp.param) < 1e-12
+    assert contains_point(line[0], bp.y[0], bp.param) and contains_point(par, bp.y[0], bp.param)
     # x = 0 has both stabilities (sign of f_x = p), the parabola both signs of x
-    assert np.any(prob.f_x(line[0].x, line[0].p) > 0) and np.any(prob.f_x(line[0].x, line[0].p) < 0)
-    assert np.any(par.x > 0.5) and np.any(par.x < -0.5)
+    assert np.any(prob.f_x(line[0].y[:, 0], line[0].param) > 0) and np.any(prob.f_x(line[0].y[:, 0], line[0].param) < 0)
+    assert np.any(par.y[:, 0] > 0.5) and np.any(par.y[:, 0] < -0.5)
 
 
 @pytest.mark.parametrize("window", [Window(-1.5, 1.5, -1.0, 1.0), Window(-1.3, 1.7, -0.9, 1.0)])
@@ -216,20 +216,20 @@ def test_trace_branch_starting_at_the_branch_point():
     prob, w = pitchfork(), Window(-1.5, 1.5, -1.0, 1.0)
     b, sps = trace_branch(prob, 0.0, 0.0, w)
     assert_on_curve(prob, [b])
-    assert any(s.type == "branch_point" and abs(s.x) < 1e-12 and abs(s.p) < 1e-12 for s in sps)
-    assert len(b.x) > 20 and b.ends == ("edge", "edge")
+    assert any(s.type == "branch_point" and abs(s.y[0]) < 1e-12 and abs(s.param) < 1e-12 for s in sps)
+    assert len(b.y[:, 0]) > 20 and b.ends == ("edge", "edge")
 
 
 def test_one_way_trace_with_tangent():
     prob, w = pitchfork(), Window(-1.5, 1.5, -1.0, 1.0)
     b, sps = trace_branch(prob, 0.0, -0.5, w, tangent=(0.0, 1.0))
     assert b.ends == ("start", "edge")
-    assert b.p[0] == -0.5 and b.p[-1] == 1.0 and np.all(np.diff(b.p) > 0)
-    assert np.all(b.x == 0.0)
+    assert b.param[0] == -0.5 and b.param[-1] == 1.0 and np.all(np.diff(b.param) > 0)
+    assert np.all(b.y[:, 0] == 0.0)
     (bp,) = sps
-    assert bp.type == "branch_point" and abs(bp.p) < 1e-12
+    assert bp.type == "branch_point" and abs(bp.param) < 1e-12
     b2, _ = trace_branch(prob, 0.0, -0.5, w, tangent=(0.0, -1.0))
-    assert b2.p[-1] == -1.0 and np.all(np.diff(b2.p) < 0)
+    assert b2.param[-1] == -1.0 and np.all(np.diff(b2.param) < 0)
 
 
 @pytest.mark.parametrize("seed", [(0.0, -0.5), (0.0, 0.7), (-0.5, 0.25)])
@@ -239,8 +239,8 @@ def test_branch_switching_from_a_single_seed(seed):
     assert_on_curve(prob, d)
     line, parabola = classify_pitchfork(d)
     assert len(line) == 1 and len(parabola) == 1
-    assert line[0].p.min() == -1.0 and line[0].p.max() == 1.0
-    assert abs(parabola[0].x.min() + 1) < 1e-12 and abs(parabola[0].x.max() - 1) < 1e-12
+    assert line[0].param.min() == -1.0 and line[0].param.max() == 1.0
+    assert abs(parabola[0].y[:, 0].min() + 1) < 1e-12 and abs(parabola[0].y[:, 0].max() - 1) < 1e-12
     assert [s.type for s in d.special_points] == ["branch_point"]
 
 
@@ -250,12 +250,12 @@ def test_transcritical():
     assert_on_curve(prob, d)
     assert len(d.branches) == 2
     (bp,) = d.special_points
-    assert bp.type == "branch_point" and abs(bp.x) < 1e-12 and abs(bp.p) < 1e-12
-    zero = [b for b in d.branches if np.all(b.x == 0)]
-    diag = [b for b in d.branches if np.allclose(b.x, b.p, atol=1e-12)]
+    assert bp.type == "branch_point" and abs(bp.y[0]) < 1e-12 and abs(bp.param) < 1e-12
+    zero = [b for b in d.branches if np.all(b.y[:, 0] == 0)]
+    diag = [b for b in d.branches if np.allclose(b.y[:, 0], b.param, atol=1e-12)]
     assert len(zero) == 1 and len(diag) == 1
-    assert sorted([zero[0].p[0], zero[0].p[-1]]) == [-1.5, 1.5]
-    assert sorted([diag[0].x[0], diag[0].x[-1]]) == [-1.0, 1.0]
+    assert sorted([zero[0].param[0], zero[0].param[-1]]) == [-1.5, 1.5]
+    assert sorted([diag[0].y[:, 0][0], diag[0].y[:, 0][-1]]) == [-1.0, 1.0]
 
 
 def test_branch_points_on_a_grid_of_lines_no_spurious_folds():
@@ -265,13 +265,13 @@ def test_branch_points_on_a_grid_of_lines_no_spurious_folds():
     assert_on_curve(prob, d, tol=1e-12)
     assert len(d.branches) == 5                 # x = 0, +-pi/3; p = +-pi/4
     assert not of_type(d, "fold")
-    got = sorted((round(s.x, 9), round(s.p, 9)) for s in of_type(d, "branch_point"))
+    got = sorted((round(s.y[0], 9), round(s.param, 9)) for s in of_type(d, "branch_point"))
     want = sorted((round(x, 9), round(p, 9)) for x in (-math.pi / 3, 0.0, math.pi / 3)
                   for p in (-math.pi / 4, math.pi / 4))
     assert got == want
     for s in d.special_points:
-        assert abs(s.x - round(s.x / (math.pi / 3)) * math.pi / 3) < 1e-12
-        assert abs(abs(s.p) - math.pi / 4) < 1e-12
+        assert abs(s.y[0] - round(s.y[0] / (math.pi / 3)) * math.pi / 3) < 1e-12
+        assert abs(abs(s.param) - math.pi / 4) < 1e-12
 
 
 # ---------------------------------------------------------------------------
@@ -284,22 +284,22 @@ def test_imperfect_pitchfork():
     assert_on_curve(prob, d)
     assert not of_type(d, "branch_point")
     (fold,) = of_type(d, "fold")
-    assert abs(fold.p - P_FOLD) < 1e-12 * P_FOLD
-    assert abs(fold.x - X_FOLD) < 1e-12 * abs(X_FOLD)
-    assert abs(prob.f(fold.x, fold.p)) < 1e-14 and abs(prob.f_x(fold.x, fold.p)) < 1e-13
+    assert abs(fold.param - P_FOLD) < 1e-12 * P_FOLD
+    assert abs(fold.y[0] - X_FOLD) < 1e-12 * abs(X_FOLD)
+    assert abs(prob.f(fold.y[0], fold.param)) < 1e-14 and abs(prob.f_x(fold.y[0], fold.param)) < 1e-13
     assert len(d.branches) == 2
-    lower = [b for b in d.branches if np.all(b.x < 0)]
+    lower = [b for b in d.branches if np.all(b.y[:, 0] < 0)]
     assert len(lower) == 1                     # the disconnected branch ...
     b = lower[0]
-    assert b.p.min() >= fold.p and b.p[0] == b.p[-1] == 1.0   # ... never reaches p_lo
-    assert contains_point(b, fold.x, fold.p)
+    assert b.param.min() >= fold.param and b.param[0] == b.param[-1] == 1.0   # ... never reaches p_lo
+    assert contains_point(b, fold.y[0], fold.param)
 
 
 def test_imperfect_pitchfork_seed_at_p_lo_misses_disconnected_branch():
     prob, w = pitchfork(EPS), Window(-1.5, 1.5, -1.0, 1.0)
     d = trace_all(prob, w, seeds=[(0.05, -1.0)])
     assert len(d.branches) == 1 and not d.special_points
-    assert np.all(d.branches[0].x > 0)
+    assert np.all(d.branches[0].y[:, 0] > 0)
 
 
 def test_isola():
@@ -308,14 +308,14 @@ def test_isola():
     assert_on_curve(prob, d)
     (b,) = d.branches
     assert b.closed and b.ends == ("closed", "closed")
-    assert b.x[0] == b.x[-1] and b.p[0] == b.p[-1]
-    folds = sorted(of_type(d, "fold"), key=lambda s: s.p)
+    assert b.y[:, 0][0] == b.y[:, 0][-1] and b.param[0] == b.param[-1]
+    folds = sorted(of_type(d, "fold"), key=lambda s: s.param)
     assert len(folds) == 2 and not of_type(d, "branch_point")
     for s, p in zip(folds, (-1.0, 1.0)):
-        assert abs(s.p - p) < 1e-12 and abs(s.x) < 1e-12
-        assert contains_point(b, s.x, s.p)
+        assert abs(s.param - p) < 1e-12 and abs(s.y[0]) < 1e-12
+        assert contains_point(b, s.y[0], s.param)
     # goes around once: total turning of the polyline is 2 pi
-    ang = np.unwrap(np.arctan2(b.p - 0.0, b.x - 0.0))
+    ang = np.unwrap(np.arctan2(b.param - 0.0, b.y[:, 0] - 0.0))
     assert abs(abs(ang[-1] - ang[0]) - 2 * math.pi) < 1e-9
 
 
@@ -328,11 +328,11 @@ def test_figure_eight_through_a_branch_point(window):
     (b,) = d.branches
     assert b.closed
     (bp,) = of_type(d, "branch_point")
-    assert abs(bp.x) < 1e-12 and abs(bp.p) < 1e-12
+    assert abs(bp.y[0]) < 1e-12 and abs(bp.param) < 1e-12
     folds = of_type(d, "fold")
     assert len(folds) == 4
     for s in folds:
-        assert abs(abs(s.x) - math.sqrt(6) / 4) < 1e-12 and abs(abs(s.p) - math.sqrt(2) / 4) < 1e-12
+        assert abs(abs(s.y[0]) - math.sqrt(6) / 4) < 1e-12 and abs(abs(s.param) - math.sqrt(2) / 4) < 1e-12
 
 
 def test_branches_on_the_window_edge():
@@ -342,17 +342,17 @@ def test_branches_on_the_window_edge():
     assert_in_window(w, d.branches)
     lines = {}
     for b in d.branches:
-        if np.all(b.x == b.x[0]):
-            lines[float(b.x[0])] = b
+        if np.all(b.y[:, 0] == b.y[:, 0][0]):
+            lines[float(b.y[:, 0][0])] = b
     assert set(lines) == {-math.pi, 0.0, math.pi}
     for b in lines.values():
-        assert sorted([b.p[0], b.p[-1]]) == [-2.0, 2.0] and b.ends == ("edge", "edge")
+        assert sorted([b.param[0], b.param[-1]]) == [-2.0, 2.0] and b.ends == ("edge", "edge")
     isolas = [b for b in d.branches if b.closed]
     assert len(isolas) == 1 and len(d.branches) == 4
-    folds = sorted(of_type(d, "fold"), key=lambda s: s.p)
+    folds = sorted(of_type(d, "fold"), key=lambda s: s.param)
     assert len(folds) == 2 and not of_type(d, "branch_point")
     for s, p in zip(folds, (-1.0, 1.0)):
-        assert abs(s.x - 1.5) < 1e-12 and abs(s.p - p) < 1e-12
+        assert abs(s.y[0] - 1.5) < 1e-12 and abs(s.param - p) < 1e-12
 
 
 # ---------------------------------------------------------------------------
@@ -366,11 +366,11 @@ def test_scaled_parameter(P):
     assert_on_curve(prob, d)
     (fold,) = d.special_points
     assert fold.type == "fold"
-    assert abs(fold.p - P * P_FOLD) < 1e-12 * P * P_FOLD
-    assert abs(fold.x - X_FOLD) < 1e-12 * abs(X_FOLD)
+    assert abs(fold.param - P * P_FOLD) < 1e-12 * P * P_FOLD
+    assert abs(fold.y[0] - X_FOLD) < 1e-12 * abs(X_FOLD)
     ref = trace_all(pitchfork(EPS), Window(-1.5, 1.5, -1.0, 1.0))
     # same curve in normalised coordinates -> same discretisation
-    assert sorted(len(b.x) for b in d.branches) == sorted(len(b.x) for b in ref.branches)
+    assert sorted(len(b.y[:, 0]) for b in d.branches) == sorted(len(b.y[:, 0]) for b in ref.branches)
 
 
 @pytest.mark.parametrize("X", [1e3, 1e-3])
@@ -379,8 +379,8 @@ def test_scaled_state(X):
     d = trace_all(prob, w)
     assert_on_curve(prob, d)
     (fold,) = d.special_points
-    assert abs(fold.p - P_FOLD) < 1e-12 * P_FOLD
-    assert abs(fold.x - X * X_FOLD) < 1e-12 * X * abs(X_FOLD)
+    assert abs(fold.param - P_FOLD) < 1e-12 * P_FOLD
+    assert abs(fold.y[0] - X * X_FOLD) < 1e-12 * X * abs(X_FOLD)
 
 
 @settings(max_examples=25, deadline=None)
@@ -394,7 +394,7 @@ def test_imperfect_fold_closed_form_property(eps, logP):
     pf, xf = P * 3 * (eps / 2) ** (2 / 3), -((eps / 2) ** (1 / 3))
     (fold,) = d.special_points
     assert fold.type == "fold"
-    assert abs(fold.p - pf) < 1e-12 * pf and abs(fold.x - xf) < 1e-12 * abs(xf)
+    assert abs(fold.param - pf) < 1e-12 * pf and abs(fold.y[0] - xf) < 1e-12 * abs(xf)
 
 
 # ---------------------------------------------------------------------------
@@ -448,17 +448,17 @@ def test_callback_reports_every_point():
     d = trace_all(prob, w, callback=lambda i, x, p: calls.append((i, x, p)))
     for i, b in enumerate(d.branches):
         mine = {(x, p) for j, x, p in calls if j == i}
-        assert {(x, p) for x, p in zip(b.x, b.p)} == mine
+        assert {(x, p) for x, p in zip(b.y[:, 0], b.param)} == mine
     assert {j for j, _, _ in calls} == set(range(len(d.branches)))
 
 
 def test_max_steps_and_step_size():
     prob, w = fold_problem(), Window(-1.0, 1.0, -2.0, 1.0)
     b, _ = trace_branch(prob, 0.5, -0.25, w, max_steps=5)
-    assert b.ends == ("max_steps", "max_steps") and len(b.x) == 11
+    assert b.ends == ("max_steps", "max_steps") and len(b.y[:, 0]) == 11
     fine, _ = trace_branch(prob, 0.5, -0.25, w, ds_max=0.002)
     coarse, _ = trace_branch(prob, 0.5, -0.25, w, ds_max=0.05)
-    assert len(fine.x) > 4 * len(coarse.x)
+    assert len(fine.y[:, 0]) > 4 * len(coarse.y[:, 0])
     assert_on_curve(prob, [fine, coarse])
 
 

@@ -145,9 +145,9 @@ def test_fold_at_8000_rpm_against_brentq_on_the_slope_and_bifurcate():
     assert fold.crankcase == pytest.approx(needed_crankcase(d, theta, w), rel=1e-10)
     assert fold.crankcase / BAR == pytest.approx(5.73505, abs=5e-6) and fold.theta / DEG == pytest.approx(23.78, abs=5e-3)
     diagram = api.bifurcate(spec(), "crankcase", range="3bar:15bar", omega="8000rpm", theta="0deg:60deg")
-    found = min((s for s in diagram.special_points if s.type == "fold"), key=lambda s: abs(s.theta - fold.theta))
+    found = min((s for s in diagram.special_points if s.type == "fold"), key=lambda s: abs(s.y[0] - fold.theta))
     assert found.param == pytest.approx(fold.crankcase, rel=1e-8)
-    assert found.theta == pytest.approx(fold.theta, rel=1e-8)
+    assert found.y[0] == pytest.approx(fold.theta, rel=1e-8)
     span = r.spans[0]
     assert span.lowest == fold.crankcase and span.at_theta_max > fold.crankcase
 
@@ -217,8 +217,8 @@ def test_verdict_agrees_with_bifurcate_at_the_fail_speed():
     assert not r.controllable and f.reason == "fold"
     assert f.speed / RPM == pytest.approx(7001.13, abs=0.01) and f.theta == pytest.approx(26.5 * DEG, rel=1e-14)
     diagram = api.bifurcate(spec(), "crankcase", range="3bar:15bar", omega=f.speed, theta="0deg:60deg")
-    found = min((s for s in diagram.special_points if s.type == "fold"), key=lambda s: abs(s.theta - f.theta))
-    assert found.theta == pytest.approx(f.theta, rel=1e-8)
+    found = min((s for s in diagram.special_points if s.type == "fold"), key=lambda s: abs(s.y[0] - f.theta))
+    assert found.y[0] == pytest.approx(f.theta, rel=1e-8)
     assert found.param == pytest.approx(f.crankcase, rel=1e-8)
 
 

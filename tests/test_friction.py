@@ -28,9 +28,10 @@ def test_band_edges_against_brentq(delta):
     d = table1(1.0, delta, friction_static=0.3, friction_kinetic=0.2)
     diagram = bifurcate(d, "omega", (0.0, 1500 * RPM), (math.radians(-10), math.radians(60)))
     assert {e.sign for e in diagram.band_edges} == {-1, 1}
-    for e in diagram.band_edges:
-        inside = (e.param > 1.0) & (e.theta > math.radians(-9.9)) & (e.theta < math.radians(59.9))
-        for w, th in zip(e.param[inside][::7], e.theta[inside][::7]):
+    for e, b in ((e, b) for e in diagram.band_edges for b in e.branches):
+        theta = b.y[:, 0]
+        inside = (b.param > 1.0) & (theta > math.radians(-9.9)) & (theta < math.radians(59.9))
+        for w, th in zip(b.param[inside][::7], theta[inside][::7]):
             def g(t):
                 return static_moment(d, t, w) - e.sign * d.friction_static
             root = brentq(g, th - 0.02, th + 0.02, xtol=1e-15) if g(th - 0.02) * g(th + 0.02) < 0 else None
@@ -58,9 +59,11 @@ def test_a_tiny_static_moment_gives_edges_on_the_smooth_curve():
     tolerance (1e-12 of the window's scale of f)."""
     d = table1(1.0, 0, friction_static=1e-12, friction_kinetic=0.0)
     diagram = bifurcate(d, "omega", (0.0, 1000 * RPM), (math.radians(0), math.radians(40)))
-    assert len(diagram.band_edges) == 2
+    assert sorted(e.sign for e in diagram.band_edges) == [-1, 1]
     for e in diagram.band_edges:
-        assert np.max(np.abs(static_moment(d, e.theta, e.param))) < 1e-11
+        assert len(e.branches) == 1
+        b = e.branches[0]
+        assert np.max(np.abs(static_moment(d, b.y[:, 0], b.param))) < 1e-11
 
 
 def test_sweeping_the_static_moment():
@@ -69,9 +72,9 @@ def test_sweeping_the_static_moment():
     w = 500 * RPM
     diagram = bifurcate(d, "friction_static", (0.0, 1.0), (math.radians(-10), math.radians(60)), w)
     for b in diagram.branches:
-        assert np.ptp(b.theta) < 1e-12
-    for e in diagram.band_edges:
-        np.testing.assert_allclose(e.param, e.sign * static_moment(d, e.theta, w), rtol=0, atol=1e-10)
+        assert np.ptp(b.y[:, 0]) < 1e-12
+    for e, b in ((e, b) for e in diagram.band_edges for b in e.branches):
+        np.testing.assert_allclose(b.param, e.sign * static_moment(d, b.y[:, 0], w), rtol=0, atol=1e-10)
 
 
 # -- check and control: the band ---------------------------------------------------------------------

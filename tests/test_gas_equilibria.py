@@ -141,10 +141,10 @@ def test_the_check_fold_is_the_continuation_fold_in_speed_and_in_crankcase(desig
     w_fold, t_fold = r["critical_speed"], r["critical_theta"]
     in_speed = api.bifurcate(setting, "omega", range="0rpm:9000rpm", theta="0deg:60deg").special_points
     (fold,) = [s for s in in_speed if s.type == "fold"]
-    assert fold.param == pytest.approx(w_fold, rel=1e-10) and fold.theta == pytest.approx(t_fold, abs=1e-9)
+    assert fold.param == pytest.approx(w_fold, rel=1e-10) and fold.y[0] == pytest.approx(t_fold, abs=1e-9)
     in_pressure = api.bifurcate(design, "crankcase", range="3bar:15bar", omega=w_fold, theta="0deg:60deg")
     (fold,) = [s for s in in_pressure.special_points if s.type == "fold"]
-    assert fold.param == pytest.approx(5.8 * BAR, rel=1e-10) and fold.theta == pytest.approx(t_fold, abs=1e-9)
+    assert fold.param == pytest.approx(5.8 * BAR, rel=1e-10) and fold.y[0] == pytest.approx(t_fold, abs=1e-9)
     # and the fold is where f = f_θ = 0
     assert abs(static_moment(t_fold, w_fold, setting)) < 1e-9 and abs(stiffness(t_fold, w_fold, setting)) < 1e-6
 
@@ -169,7 +169,7 @@ def test_the_map_fold_curve_crosses_where_continuation_folds(design):
     ((pc, w, theta),) = m.folds.crossings("y", 8000 * RPM)
     (fold,) = api.bifurcate(design, "crankcase", range="3bar:15bar", omega=8000 * RPM,
                             theta="0deg:60deg").special_points
-    assert pc == pytest.approx(fold.param, rel=1e-10) and theta == pytest.approx(fold.theta, abs=1e-9)
+    assert pc == pytest.approx(fold.param, rel=1e-10) and theta == pytest.approx(fold.y[0], abs=1e-9)
 
 
 @pytest.mark.slow

@@ -256,7 +256,7 @@ def test_every_angle_an_equilibrium_is_one_line_not_a_scan_of_branch_points(tmp_
     assert diagram.degenerate == (0.0,) and diagram.special_points == ()
     lam = 1.0 / (diagram.design.rho + diagram.design.mG * diagram.design.l**2) * (diagram.design.mG * diagram.design.r
                                                                                   * diagram.design.l)
-    thetas = sorted(round(float(np.mean(b.theta)), 9) for b in diagram.branches)
+    thetas = sorted(round(float(np.mean(b.y[:, 0])), 9) for b in diagram.branches)
     assert thetas == pytest.approx(sorted([-math.pi, math.pi, 0.0, math.acos(lam), -math.acos(lam)]), abs=1e-9)
 
 

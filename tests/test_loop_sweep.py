@@ -90,7 +90,7 @@ def test_a_hopf_point_against_brentq_on_the_real_part():
 
     w = brentq(real_part, lo, hi, xtol=1e-12, rtol=1e-15)
     assert hopf.param == pytest.approx(w, rel=1e-9)
-    assert hopf.frequency == pytest.approx(71.58, rel=1e-3)
+    assert hopf.values["frequency"] == pytest.approx(71.58, rel=1e-3)
 
 
 @pytest.mark.slow
@@ -130,3 +130,20 @@ def test_an_end_without_a_steady_state_is_said_and_the_branch_seeded_from_the_ot
     sweep = trace_speed(LoopSystem(ECV, 6000 * RPM), "current", (0.9, 1.0), WINDOW)
     assert any("no steady state at 1 A" in n for n in sweep.notes)
     assert sweep.branches and sweep.branches[0].param[0] == 0.9
+
+
+def test_a_hopf_point_that_is_not_refined_is_a_note_in_people_s_units(monkeypatch):
+    import swash.numerics.steady_curve as steady_curve
+    from swash.numerics.roots import RootError
+
+    def refuse(*_args, **_kwargs):
+        raise RootError("refused by the test")
+
+    lo, hi = 2000 * RPM, 3000 * RPM
+    located = [s for s in trace_speed(LoopSystem(HUNTING, lo), "omega", (lo, hi), WINDOW).specials if s.type == "hopf"]
+    monkeypatch.setattr(steady_curve, "illinois", refuse)
+    sweep = trace_speed(LoopSystem(HUNTING, lo), "omega", (lo, hi), WINDOW)
+    assert not [s for s in sweep.specials if s.type == "hopf"]
+    (said,) = [n for n in sweep.notes if n.startswith("at ") and "hopf near" in n]
+    assert said.endswith("not refined: refused by the test") and " rpm" in said.split("hopf near")[1]
+    assert len(located) == 1

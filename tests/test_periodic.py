@@ -535,18 +535,18 @@ def test_period_doubling_where_n_omega_is_twice_the_natural_frequency(doubling):
     assert res.sweep.complete, res.sweep.message
     (pd,) = res.sweep.special_points
     assert pd.type == "period_doubling"
-    assert np.min(np.abs(pd.multipliers + 1)) < 1e-8
-    ratio, _, upper = mathieu_tongue(d, pd.omega)
-    assert pd.frequency_ratio == pytest.approx(ratio, rel=1e-8)
-    assert abs(pd.frequency_ratio - upper) < 0.03 < upper - 2 - 0.03  # on the edge, well off 2 itself
+    assert np.min(np.abs(pd.spectrum + 1)) < 1e-8
+    ratio, _, upper = mathieu_tongue(d, pd.values["omega"])
+    assert pd.values["frequency_ratio"] == pytest.approx(ratio, rel=1e-8)
+    assert abs(pd.values["frequency_ratio"] - upper) < 0.03 < upper - 2 - 0.03  # on the edge, well off 2 itself
     stable = [p.stable for p in res.sweep.points]
-    assert stable == [p.omega > pd.omega for p in res.sweep.points]  # unstable inside the tongue
+    assert stable == [p.omega > pd.values["omega"] for p in res.sweep.points]  # unstable inside the tongue
     # the notes' own period map at the located orbit: periodic, with the multipliers reported (one −1)
-    y0 = np.array([pd.theta0, pd.theta_dot0])
+    y0 = pd.y
     # a smaller h than at the compressor's orbits: the h² term is some 400 times larger at the doubling
-    lam, bound, M = oracle_multipliers(Notes(d), y0, pd.omega, d.crankcase, 3e-6)
-    assert np.all(np.abs(lam - np.sort_complex(pd.multipliers)) <= bound), (lam, pd.multipliers, bound)
-    assert_closes(Notes(d), y0, pd.omega, d.crankcase, SWEEP_TOL, M)
+    lam, bound, M = oracle_multipliers(Notes(d), y0, pd.values["omega"], d.crankcase, 3e-6)
+    assert np.all(np.abs(lam - np.sort_complex(pd.spectrum)) <= bound), (lam, pd.spectrum, bound)
+    assert_closes(Notes(d), y0, pd.values["omega"], d.crankcase, SWEEP_TOL, M)
 
 
 def doubled(problem):
@@ -561,11 +561,11 @@ def test_past_the_doubling_the_simulation_has_twice_the_period(doubling):
     """Inside the tongue: a stable 2T-orbit, size ~ sqrt(distance to the doubling); simulate repeats after 2T, not T."""
     d, res = doubling
     (pd,) = res.sweep.special_points
-    plate, scale = Plate.of(d), np.array([1.0, d.n * pd.omega])
+    plate, scale = Plate.of(d), np.array([1.0, d.n * pd.values["omega"]])
     sizes, guess = {}, None
     for past in (1.3, 2.3):  # rpm below the doubling
-        w = pd.omega - past * RPM
-        one = periodic_orbit(plate.problem(w, d.crankcase), (pd.theta0, pd.theta_dot0))
+        w = pd.values["omega"] - past * RPM
+        one = periodic_orbit(plate.problem(w, d.crankcase), (pd.y[0], pd.y[1]))
         assert one.converged and not one.stable and np.min(np.abs(one.multipliers + 1)) < 0.05
         if guess is None:  # off the unstable orbit along the eigenvector of its multiplier near −1
             mu, vec = np.linalg.eig(one.monodromy)
@@ -622,3 +622,27 @@ def test_valve_openings_located_once_each_on_the_orbit(compressor, n):
         (i,) = np.flatnonzero(np.diff(k))  # one opening of each valve per pulse
         expected.append(brentq(turns, grid[i], grid[i + 1], args=(v, k[i + 1]), xtol=1e-18, rtol=1e-15))
     assert sorted(orbit.flow.switch_times) == pytest.approx(sorted(expected), rel=0, abs=1e-12 * T)
+
+
+def test_a_doubling_that_is_not_refined_is_listed_in_the_sweep(compressor, doubling, monkeypatch):
+    """With the crossing's search refused, the sweep lists the doubling in people's units between the two orbits
+    that bracket the located one, and its JSON carries the entry."""
+    import swash.numerics.periodic as numerics_periodic
+    from swash.numerics.roots import RootError
+
+    def refuse(*_args, **_kwargs):
+        raise RootError("refused by the test")
+
+    d, located = doubling
+    (pd,) = located.sweep.special_points
+    monkeypatch.setattr(numerics_periodic, "illinois", refuse)
+    res = periodic_sweep(d, "omega", (860 * RPM, 900 * RPM), 860 * RPM, d.crankcase, points=9)
+    assert res.sweep.special_points == ()
+    (said,) = res.sweep.unlocated
+    assert said.startswith("period doubling near ") and said.endswith("rpm not refined: an orbit on the way did not "
+                                                                       "converge (refused by the test)")
+    estimate = float(said.split("near ")[1].split(" rpm")[0]) * RPM
+    speeds = np.array([p.omega for p in res.sweep.points])
+    k = np.searchsorted(speeds, estimate)
+    assert speeds[k - 1] <= pd.param <= speeds[k]
+    assert res.as_dict()["sweep"]["unlocated"] == [said]

@@ -142,7 +142,7 @@ def test_sweep_json_csv_and_figure(swept):
     assert result.exit_code == 0, result.stderr
     (doc,) = json.loads(result.stdout)
     points = doc["points"]
-    assert doc["special_points"] == [] and doc["sweep"]["complete"] is True
+    assert doc["special_points"] == [] and doc["sweep"]["complete"] is True and doc["sweep"]["unlocated"] == []
     assert doc["sweep"]["param"] == "omega" and doc["sweep"]["source"] == "--sweep"
     speeds = np.array([p["omega"] for p in points])
     assert speeds[0] == pytest.approx(2000 * RPM, rel=1e-15) and speeds[-1] == pytest.approx(2600 * RPM, rel=1e-12)

@@ -146,7 +146,7 @@ def test_continuation_in_a_locates_both_period_doublings_of_the_first_tongue():
     assert [s.param for s in found] == pytest.approx(hill_pd_boundaries(q, c), rel=0, abs=1e-8)
     assert len(branch.special_points) == 2
     for s in found:
-        assert np.min(np.abs(s.multipliers + 1)) < 1e-9
+        assert np.min(np.abs(s.spectrum + 1)) < 1e-9
     inside = (branch.param > found[0].param) & (branch.param < found[1].param)
     assert not np.any(branch.stable[inside]) and np.all(branch.stable[~inside])
 
@@ -351,11 +351,11 @@ def test_duffing_resonance_ends_at_a_fold_where_the_response_jumps():
     assert branch.status == 1 and "fold" in branch.message
     (fold,) = branch.special_points
     assert fold.type == "fold"
-    assert np.min(np.abs(fold.multipliers - 1)) < 1e-8
+    assert np.min(np.abs(fold.spectrum - 1)) < 1e-8
     assert branch.param[-1] < fold.param and np.all(branch.stable)
     # brute force: bistable just below the fold, one small response just above it
     w_below, w_above = fold.param * (1 - 0.005), fold.param * (1 + 0.005)
-    large, rest = fold.y0, [0.0, 0.0]
+    large, rest = fold.y, [0.0, 0.0]
     assert settled_amplitude(w_below, large) > 2.0  # the resonant orbit persists
     assert settled_amplitude(w_below, rest) < 0.5  # beside the small one
     assert settled_amplitude(w_above, large) < 0.5  # gone: the response has jumped down
@@ -368,8 +368,8 @@ def test_fold_point_is_a_periodic_orbit_with_a_multiplier_at_one():
     moves p by O(e^2) only: these two residuals pin the fold parameter down.
     """
     fold = trace_orbits(duffing, (1.2, 2.0), harmonic_balance_state(1.2)).special_points[0]
-    z, _, _ = reference_period(duffing(fold.param), fold.y0)
-    assert z[:2] == pytest.approx(fold.y0, rel=0, abs=1e-10)
+    z, _, _ = reference_period(duffing(fold.param), fold.y)
+    assert z[:2] == pytest.approx(fold.y, rel=0, abs=1e-10)
     assert abs(np.linalg.det(z[2:6].reshape(2, 2) - np.eye(2))) < 1e-9
 
 
@@ -380,7 +380,7 @@ def test_neimark_sacker_where_the_damping_changes_sign():
     (ns,) = branch.special_points
     assert ns.type == "neimark_sacker"
     assert ns.param == pytest.approx(0.0, rel=0, abs=1e-12)
-    assert np.abs(ns.multipliers) == pytest.approx([1.0, 1.0], rel=0, abs=1e-12)
+    assert np.abs(ns.spectrum) == pytest.approx([1.0, 1.0], rel=0, abs=1e-12)
     off = np.abs(branch.param) > 1e-12  # the sum of the steps passes c = 0 within roundoff
     assert np.all(branch.stable[off] == (branch.param[off] > 0))
 

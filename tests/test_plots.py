@@ -50,16 +50,16 @@ def test_bifurcation_figure_draws_every_branch_and_marks_every_fold(fig7):
     drawn = {(round(float(x), 6), round(float(y), 6), line.get_linestyle() == "-")
              for line in curves for x, y in zip(line.get_xdata(), line.get_ydata())}
     computed = {(round(float(p) / RPM, 6), round(math.degrees(float(t)), 6))
-                for b in fig7.branches for p, t in zip(b.param, b.theta)}
+                for b in fig7.branches for p, t in zip(b.param, b.y[:, 0])}
     assert {(x, y) for x, y, _ in drawn} == computed
     stable = {(round(float(p) / RPM, 6), round(math.degrees(float(t)), 6))
-              for b in fig7.branches for p, t, s in zip(b.param, b.theta, b.stable) if s}
+              for b in fig7.branches for p, t, s in zip(b.param, b.y[:, 0], b.stable) if s}
     # a solid segment joins stable points (its end may touch the first unstable one)
     solid_points = [(x, y) for x, y, solid in drawn if solid]
     assert sum(p in stable for p in solid_points) >= len(solid_points) - 2 * len(fig7.branches)
     marks = sorted((round(float(x), 3), round(float(y), 3))
                    for m in ax.get_lines() if m.get_marker() == "o" for x, y in zip(m.get_xdata(), m.get_ydata()))
-    assert marks == sorted((round(s.param / RPM, 3), round(math.degrees(s.theta), 3)) for s in fig7.special_points)
+    assert marks == sorted((round(s.param / RPM, 3), round(math.degrees(s.y[0]), 3)) for s in fig7.special_points)
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert legend[:3] == ["stable", "unstable", "default window θ 0°-30°"]
     assert legend[3].startswith("fold (saddle-node) at 494.114 rpm (") and "550.104 rpm" in legend[3]

@@ -208,7 +208,7 @@ def test_stability_labels_agree_with_long_simulations():
         cross = np.flatnonzero(np.sign(b.param[1:] - w) != np.sign(b.param[:-1] - w))
         for i in cross:
             frac = (w - b.param[i]) / (b.param[i + 1] - b.param[i])
-            theta = b.theta[i] + frac * (b.theta[i + 1] - b.theta[i])
+            theta = b.y[:, 0][i] + frac * (b.y[:, 0][i + 1] - b.y[:, 0][i])
             if abs(theta) > 2.5:
                 continue
             from scipy.optimize import brentq

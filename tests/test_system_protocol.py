@@ -165,7 +165,7 @@ def test_a_hopf_point_in_the_gain_against_routh_hurwitz():
     assert branch.status == 0, branch.message
     (hopf,) = [s for s in branch.special_points if s.type == "hopf"]
     assert hopf.param == pytest.approx(exact, rel=1e-9)
-    pair = hopf.eigenvalues[np.argsort(np.abs(hopf.eigenvalues.real))[:2]]
+    pair = hopf.spectrum[np.argsort(np.abs(hopf.spectrum.real))[:2]]
     assert np.all(np.abs(pair.real) < 1e-9 * np.abs(pair.imag))
     assert branch.stable[0] and not branch.stable[-1]
 

@@ -14,7 +14,8 @@ from typer.testing import CliRunner
 
 from swash import api
 from swash.analyses.check import check
-from swash.analyses.tolerance import CSV_COLUMNS, NON_PHYSICAL, Plan, draw, sample_columns, tolerance, wilson_interval
+from swash.analyses.reasons import NON_PHYSICAL_SAMPLE
+from swash.analyses.tolerance import CSV_COLUMNS, Plan, draw, sample_columns, tolerance, wilson_interval
 from swash.cli.tolerance import command as tolerance_command
 from swash.io.options import variations as parse_variations
 from swash.io.spec_files import load_spec
@@ -180,7 +181,7 @@ def test_non_physical_samples_fail_and_are_counted():
     cols = all_columns(design, variations, n, 4, block)
     bad = (cols["mG"] <= 0) | (np.abs(cols["theta_bar"]) >= math.pi / 2)
     assert 0.2 < bad.mean() < 0.35
-    assert res.reasons[NON_PHYSICAL] == int(bad.sum()) and res.failures >= int(bad.sum())
+    assert res.reasons[NON_PHYSICAL_SAMPLE] == int(bad.sum()) and res.failures >= int(bad.sum())
     assert res.dal["count"] == n - int(bad.sum()) and res.dal["min"] > 0
     lo, hi = res.fail_ci
     assert lo <= res.fail_fraction <= hi

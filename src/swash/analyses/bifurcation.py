@@ -9,29 +9,21 @@ Inputs are resolved and checked by :func:`swash.api.bifurcate`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..model import Design, EquilibriumProblem
+from ..numerics.branches import Branch, SpecialPoint, Unlocated
 from ..numerics.continuation import Window, locate_fold, trace_all
 from ..numerics.roots import RootError
-from .results import Branch, Source, SpecialPoint, Table
-
-
-@dataclass(frozen=True)
-class BandEdge:
-    """An edge of the friction band, where the static moment is ``sign`` · M_s (the plate rests
-    between the edges: |f| ≤ M_s)."""
-
-    sign: int
-    param: np.ndarray
-    theta: np.ndarray
+from .results import BandEdge, Source, Table
 
 
 @dataclass(frozen=True)
 class BifurcationDiagram:
-    """The equilibria of one design over a parameter range (SI units)."""
+    """The equilibria of one design over a parameter range (SI units): branches and special points
+    with the state y = (θ,), each branch's points labelled stable where f_θ > 0."""
 
     param: str
     design: Design
@@ -58,27 +50,27 @@ class BifurcationDiagram:
             "param_range": list(self.param_range),
             "theta_range": list(self.theta_range),
             "branches": [
-                {"param": b.param.tolist(), "theta": b.theta.tolist(), "stable": b.stable.tolist()}
+                {"param": b.param.tolist(), "theta": b.y[:, 0].tolist(), "stable": b.stable.tolist()}
                 for b in self.branches
             ],
-            "special_points": [s.as_dict() for s in self.special_points],
+            "special_points": [{"type": s.type, "param": s.param, "theta": float(s.y[0])} for s in self.special_points],
             "degenerate": list(self.degenerate),
-            "unlocated": [{"type": u.type, "param": u.param, "theta": u.theta, "reason": u.reason}
+            "unlocated": [{"type": u.type, "param": u.param, "theta": float(u.y[0]), "reason": u.reason}
                           for u in self.unlocated],
             "range_cut": self.range_cut,
             "notes": list(self.notes),
-            "band_edges": [{"sign": e.sign, "param": e.param.tolist(), "theta": e.theta.tolist()}
-                           for e in self.band_edges],
+            "band_edges": [{"sign": e.sign, "param": b.param.tolist(), "theta": b.y[:, 0].tolist()}
+                           for e in self.band_edges for b in e.branches],
         }
 
     def tables(self) -> dict[str, Table]:
         """branches.csv (branch, the parameter, theta, stable) and special_points.csv (type, the parameter, theta)."""
         rows = [[i, p, t, int(s)] for i, b in enumerate(self.branches)
-                for p, t, s in zip(b.param.tolist(), b.theta.tolist(), b.stable.tolist())]
+                for p, t, s in zip(b.param.tolist(), b.y[:, 0].tolist(), b.stable.tolist())]
         return {
             "branches.csv": Table(["branch", self.param, "theta", "stable"], rows),
             "special_points.csv": Table(["type", self.param, "theta"],
-                                        [(s.type, s.param, s.theta) for s in self.special_points]),
+                                        [(s.type, s.param, float(s.y[0])) for s in self.special_points]),
         }
 
 
@@ -89,16 +81,6 @@ CHECK_POINTS = 20001
 grid steps (0.006° over a 60° window) is seen."""
 MATCH = 1e-6
 """A traced fold within this (window-normalised) distance of a closed-form fold is the same fold."""
-
-
-@dataclass(frozen=True)
-class Unlocated:
-    """A special point seen but not located (``reason`` says why), at its estimated (param, theta)."""
-
-    type: str
-    param: float
-    theta: float
-    reason: str
 
 
 def closed_form_folds(problem: EquilibriumProblem, window: Window) -> list[tuple[float, float]] | None:
@@ -125,7 +107,7 @@ def closed_form_folds(problem: EquilibriumProblem, window: Window) -> list[tuple
 
 def _missing(folds, found, window: Window) -> list[tuple[float, float]]:
     """The closed-form folds no traced fold matches."""
-    return [f for f in folds if all(_dist(f, (s.x, s.p), window) > MATCH for s in found if s.type == "fold")]
+    return [f for f in folds if all(_dist(f, (float(s.y[0]), s.param), window) > MATCH for s in found if s.type == "fold")]
 
 
 def _dist(a, b, window: Window) -> float:
@@ -154,7 +136,7 @@ def _trace_checked(problem: EquilibriumProblem, window: Window):
     folds = closed_form_folds(problem, window)
     result = trace_all(problem, window, ds_cap=_step_cap(folds, window) if folds else None)
     missed = _missing(folds or [], result.special_points, window)
-    return result, [Unlocated("fold", q, x, "the continuation did not trace it (found in the closed form p(θ))")
+    return result, [Unlocated("fold", q, np.array([x]), "the continuation did not trace it (found in the closed form p(θ))")
                     for x, q in missed]
 
 
@@ -178,10 +160,10 @@ def _trace_curves(problem: EquilibriumProblem, p_range, theta_range, degenerate)
     for lo, hi in _windows(p_range, degenerate):
         result, missed = _trace_checked(problem, Window(theta_range[0], theta_range[1], lo, hi))
         for b in result.branches:
-            slope = np.asarray(problem.f_x(b.x, b.p), dtype=float)
-            branches.append(Branch(param=np.asarray(b.p, float), theta=np.asarray(b.x, float), stable=slope > 0.0))
-        specials += [SpecialPoint(s.type, float(s.p), float(s.x)) for s in result.special_points]
-        unlocated += [Unlocated(u.type, float(u.p), float(u.x), u.reason) for u in result.unlocated] + missed
+            slope = np.asarray(problem.f_x(b.y[:, 0], b.param), dtype=float)
+            branches.append(replace(b, stable=slope > 0.0))
+        specials += result.special_points
+        unlocated += result.unlocated + missed
     return branches, specials, unlocated
 
 
@@ -205,7 +187,7 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         for sign in (-1, 1):
             edge = EquilibriumProblem.for_design(d, w, param, sign)
             traced, _, missed = _trace_curves(edge, p_range, theta_range, ())
-            edges += [BandEdge(sign, b.param, b.theta) for b in traced]
+            edges.append(BandEdge(sign, None if param == "omega" else w, traced))
             unlocated += missed
     return BifurcationDiagram(
         param=param,
@@ -214,7 +196,7 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         param_range=(float(p_range[0]), float(p_range[1])),
         theta_range=(float(theta_range[0]), float(theta_range[1])),
         branches=tuple(branches),
-        special_points=tuple(sorted(specials, key=lambda s: (s.param, s.theta))),
+        special_points=tuple(sorted(specials, key=lambda s: (s.param, float(s.y[0])))),
         degenerate=degenerate,
         unlocated=tuple(unlocated),
         band_edges=tuple(edges),

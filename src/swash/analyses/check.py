@@ -31,9 +31,6 @@ from .results import Source
 CHUNK = 2048
 """Designs per vectorised block (keeps the work arrays near a few MB)."""
 
-REASONS = ("fold", "loses_stability", "leaves_window", "outside_window", "no_rest")
-"""Why a design fails; ``no_rest``: the gas and the spring hold the plate at no angle of the
-model's range at rest (it would sit on a stroke limit)."""
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ..numerics.branches import Branch
+
 from .envelope import Envelope
 
 if TYPE_CHECKING:
@@ -48,25 +50,18 @@ class Table:
 
 
 @dataclass(frozen=True)
-class Branch:
-    """One curve of equilibria: parameter values, angles (rad) and stability, in order."""
+class BandEdge:
+    """One edge of the dry-friction band: the states where the plate's net moment is ``sign`` · M_s, the
+    branches traced along the swept input (at speed ``omega``; None when the speed itself is swept). Along
+    σ = +1 the plate follows while its stroke falls (``motion`` "destroke"), along σ = −1 while it rises."""
 
-    param: np.ndarray
-    theta: np.ndarray
-    stable: np.ndarray
+    sign: int
+    omega: float | None
+    branches: list[Branch]
 
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """Where the equilibria change along a parameter: a fold (saddle-node) or a branch point
-    (pitchfork), at parameter ``param`` (SI) and angle ``theta`` (rad)."""
-
-    type: str
-    param: float
-    theta: float
-
-    def as_dict(self) -> dict:
-        return {"type": self.type, "param": self.param, "theta": self.theta}
+    @property
+    def motion(self) -> str:
+        return "destroke" if self.sign > 0 else "upstroke"
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,7 @@ def show(diagram) -> None:
     table.add_column(diagram.param, justify="right")
     table.add_column("θ \\[deg]", justify="right")
     for s in diagram.special_points:
-        table.add_row(s.type, display_value(diagram.param, s.param), f"{math.degrees(s.theta):.6g}")
+        table.add_row(s.type, display_value(diagram.param, s.param), f"{math.degrees(s.y[0]):.6g}")
     if not diagram.special_points:
         table.add_row("(none)", "-", "-")
     show_table(table)
@@ -76,7 +76,7 @@ def show(diagram) -> None:
              "(the design has no spring and no moment there); drawn as one line")
     for u in diagram.unlocated:
         note(f"a {u.type.replace('_', ' ')} near {diagram.param} = {display_value(diagram.param, u.param)}, "
-             f"θ = {math.degrees(u.theta):.6g}° was not located: {u.reason}")
+             f"θ = {math.degrees(u.y[0]):.6g}° was not located: {u.reason}")
     if not diagram.branches:
         note("no equilibrium found in the window; a very wide window can hide branches from the seed "
              "scan (41 lines each way): narrow --range or --theta")

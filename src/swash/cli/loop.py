@@ -178,10 +178,11 @@ def _show_sweep(r) -> None:
         table = Table(title="folds (two strokes for one command) and Hopf points (the loop starts to hunt)")
         for col in ("type", "speed [rpm]", sw.param, "θ [deg]", "Pc [bar]", "displacement [cm³/rev]", "frequency"):
             table.add_column(col.replace("[", "\\["))
-        for x in sorted(specials, key=lambda s: (s.omega, s.param)):
-            freq = "-" if x.frequency is None else f"{x.frequency / (2 * math.pi):.4g} Hz"
-            table.add_row(x.type, f"{x.omega / RPM:.6g}", _shown(r, sw.param, x.param), _deg(x.y[0]),
-                          f"{x.y[2] / BAR:.6g}", f"{x.displacement / CM3:.6g}", freq)
+        for x in sorted(specials, key=lambda s: (s.values["omega"], s.param)):
+            v = x.values
+            freq = "-" if v["frequency"] is None else f"{v['frequency'] / (2 * math.pi):.4g} Hz"
+            table.add_row(x.type, f"{v['omega'] / RPM:.6g}", _shown(r, sw.param, x.param), _deg(x.y[0]),
+                          f"{x.y[2] / BAR:.6g}", f"{v['displacement'] / CM3:.6g}", freq)
         out.print(table)
 
 

@@ -12,7 +12,7 @@ from rich.table import Table
 
 from ..model.units import BAR, KW, MS, RPM
 from .common import (
-    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, notes, plural, present,
+    EXIT_FAIL, JsonOpt, NoPlotOpt, OutOpt, SpecArgs, cell, guarded, load_specs, note, notes, plural, present,
     quantity_table, save, say, show_table, targets,
 )
 
@@ -131,7 +131,9 @@ def show_sweep(r) -> None:
         for col in ("type", sw.param, "n ω / natural frequency", "multipliers"):
             table.add_column(col)
         for s in sw.special_points:
-            ratio = "-" if s.frequency_ratio is None else f"{s.frequency_ratio:.4g}"
+            ratio = "-" if s.values["frequency_ratio"] is None else f"{s.values['frequency_ratio']:.4g}"
             table.add_row(SPECIAL_WORDS.get(s.type, s.type), shown(s.param), ratio,
-                          ", ".join(f"{m.real:+.4f}{m.imag:+.4f}i" for m in s.multipliers))
+                          ", ".join(f"{m.real:+.4f}{m.imag:+.4f}i" for m in s.spectrum))
         show_table(table)
+    for text in sw.unlocated:
+        note(f"{r.source.title}: {text}")

@@ -95,11 +95,11 @@ class _Atlas:
 
     def add(self, branch, sps) -> None:
         c = self.c
-        poly = np.stack([branch.x / c.sx, branch.p / c.sp], axis=1)
+        poly = np.stack([branch.y[:, 0] / c.sx, branch.param / c.sp], axis=1)
         self.branches.append(branch)
         self.polys.append(poly)
         for s in sps:
-            if all(o.type != s.type or c.dist(o.x, o.p, s.x, s.p) > SPECIAL_DUP_TOL for o in self.specials):
+            if all(o.type != s.type or c.dist(o.y[0], o.param, s.y[0], s.param) > SPECIAL_DUP_TOL for o in self.specials):
                 self.specials.append(s)
                 if s.type == "branch_point":
                     self.queue.append(s)
@@ -116,17 +116,18 @@ class _Atlas:
         """Trace every untraced branch through the branch point bp."""
         c = self.c
         h = SWITCH_STEP_FRAC * c.ds_max
-        for tu, tv in scaled_tangents(c.problem, bp.x, bp.p, c.sx, c.sp):
+        x, p = float(bp.y[0]), bp.param
+        for tu, tv in scaled_tangents(c.problem, x, p, c.sx, c.sp):
             free = []
             for sgn in (1.0, -1.0):
                 du, dv = sgn * tu, sgn * tv
-                r = correct(c, bp.x + h * du * c.sx, bp.p + h * dv * c.sp, du, dv)
+                r = correct(c, x + h * du * c.sx, p + h * dv * c.sp, du, dv)
                 if r is not None and c.window.contains(r[0], r[1]) and not self.on_traced(r[0], r[1], du, dv):
                     free.append(sgn)
             if free and not self.full:
                 c.index = len(self.branches)
                 sgn = free[0]
-                self.add(*trace_from(c, bp.x, bp.p, sgn * tu, sgn * tv, True, len(free) == 2))
+                self.add(*trace_from(c, x, p, sgn * tu, sgn * tv, True, len(free) == 2))
 
     def seed(self, i: int) -> None:
         """Trace the branch through seed i unless it lies on one already traced."""
@@ -164,4 +165,5 @@ def trace_all(problem: ScalarProblem, window: Window, *,
             break
         if atlas.alive[i]:
             atlas.seed(i)
-    return Diagram(atlas.branches, atlas.specials, [Unlocated(*u) for u in dict.fromkeys(c.unlocated)])
+    return Diagram(atlas.branches, atlas.specials, [Unlocated(t, float(p), np.array([float(x)]), why)
+                                                     for t, x, p, why in dict.fromkeys(c.unlocated)])

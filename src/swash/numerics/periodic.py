@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-
 import numpy as np
 
+from .branches import Branch, SpecialPoint, Unlocated, empty_branch
 from .roots import RootError, illinois
 from .shooting import (
     ATOL, CONSISTENT, MAXITER, RTOL, TOL, PeriodicOrbit, PeriodicProblem, inexact_rtol, multiplier_accuracy,
@@ -21,7 +20,7 @@ from .shooting import (
 )
 from .variational import integrate_variational
 
-__all__ = ["ATOL", "MAXITER", "RTOL", "TOL", "OrbitBranch", "OrbitSpecialPoint", "PeriodicOrbit", "PeriodicProblem",
+__all__ = ["ATOL", "MAXITER", "RTOL", "TOL", "PeriodicOrbit", "PeriodicProblem",
            "crossing_functions", "multiplier_accuracy", "periodic_orbit", "stability_verdict", "trace_orbits"]
 
 DP_MAX_FRAC = 0.02  # default dp_max = DP_MAX_FRAC * |p_end - p_start|
@@ -43,44 +42,6 @@ OMEGA_SAFETY = 10.0  # Newton's ω along the branch: OMEGA_SAFETY times the leas
 TYPES = ("fold", "period_doubling", "neimark_sacker")
 _FOLD = ("fold of periodic orbits at p = {!r}: the branch turns back, "
          "natural-parameter continuation stops there")
-
-
-@dataclass(frozen=True)
-class OrbitSpecialPoint:
-    """Where a multiplier leaves the unit circle; type is one of TYPES."""
-
-    type: str
-    param: float
-    y0: np.ndarray
-    multipliers: np.ndarray
-
-
-@dataclass
-class OrbitBranch:
-    """Orbits along the parameter; status 0 reached the end, 1 stopped at a fold, -1 failed."""
-
-    param: np.ndarray
-    orbits: list[PeriodicOrbit]
-    special_points: list[OrbitSpecialPoint]
-    status: int
-    message: str
-    nfev: int
-
-    @property
-    def success(self) -> bool:
-        return self.status >= 0
-
-    @property
-    def y0(self) -> np.ndarray:
-        return np.array([o.y0 for o in self.orbits])
-
-    @property
-    def multipliers(self) -> np.ndarray:
-        return np.array([o.multipliers for o in self.orbits])
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([o.stable for o in self.orbits], dtype=bool)
 
 
 def crossing_functions(M: np.ndarray) -> dict[str, float]:
@@ -161,9 +122,10 @@ def _predict(sw, ps, orbits, p_new) -> tuple[np.ndarray, float, int]:
     return best, err, order
 
 
-def _locate_crossing(sw, kind, a, b) -> OrbitSpecialPoint | None:
+def _locate_crossing(sw, kind, a, b) -> SpecialPoint | str | None:
     """Illinois regula falsi (:func:`~swash.numerics.roots.illinois`) in p on the test function `kind`
-    between bracketing points; each orbit is shot from the interpolation of the two nearest tried."""
+    between bracketing points; each orbit is shot from the interpolation of the two nearest tried.
+    Returns the point, None (not a point of this kind), or why it failed."""
     (pa, oa, ga), (pb, ob, gb) = a, b
     tried = {pa: oa, pb: ob}
     last, converged = [pb], [False]
@@ -186,14 +148,14 @@ def _locate_crossing(sw, kind, a, b) -> OrbitSpecialPoint | None:
 
     try:
         *_, p = illinois(test, pa, pb, ga, gb, done=settled, maxit=LOCATE_MAXIT)
-    except RootError:
-        return None
+    except RootError as exc:
+        return f"an orbit on the way did not converge ({exc})"
     o = tried[p]
     if not (converged[0] or crossing_functions(o.monodromy)[kind] == 0):
-        return None  # no convergence in LOCATE_MAXIT steps
+        return f"the parameter did not settle in {LOCATE_MAXIT} steps"
     if kind == "neimark_sacker" and not np.any(np.abs(o.multipliers.imag) > IMAG_TOL):
         return None  # two real multipliers with product 1: no bifurcation
-    return OrbitSpecialPoint(kind, float(p), o.y0, o.multipliers)
+    return SpecialPoint(kind, float(p), o.y0, o.multipliers)
 
 
 def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
@@ -226,7 +188,7 @@ def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
     return None
 
 
-def _locate_fold(sw, ps, orbits, p_end) -> OrbitSpecialPoint | None:
+def _locate_fold(sw, ps, orbits, p_end) -> SpecialPoint | None:
     """Secant on det(M - I) along the branch, parametrised by its fastest-moving component.
 
     Returns the fold if it lies between the last point and p_end.
@@ -248,7 +210,7 @@ def _locate_fold(sw, ps, orbits, p_end) -> OrbitSpecialPoint | None:
         pts.append((o.y0[k], o.y0, p, crossing_functions(o.monodromy)["fold"]))
         if abs(lam * (s1 - s0)) <= LOCATE_TOL * w[k]:
             ahead = 0 <= (p - pb) * (p_end - pb) <= (p_end - pb) ** 2
-            return OrbitSpecialPoint("fold", float(p), o.y0, o.multipliers) if ahead else None
+            return SpecialPoint("fold", float(p), o.y0, o.multipliers) if ahead else None
     return None
 
 
@@ -268,12 +230,16 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
                  dp_max: float | None = None, rtol: float = RTOL,
                  atol: float | Sequence[float] = ATOL, tol: float = TOL,
                  scale: Sequence[float] | None = None,
-                 callback: Callable[[float, PeriodicOrbit], object] | None = None) -> OrbitBranch:
+                 callback: Callable[[float, PeriodicOrbit], object] | None = None) -> Branch:
     """Follow the periodic orbit of build(p) from p_span[0] (start guess y0) to p_span[1].
 
     Natural-parameter continuation with a polynomial predictor (:func:`_predict`) and step control;
     period doubling and Neimark-Sacker points are located on the way, and a fold
     of orbits (the branch turns back) is located and ends the branch (status 1).
+
+    Returns a :class:`.Branch` whose states are the orbits' starts, spectrum their multipliers and
+    ``orbits`` the orbits; status 0 reached the end, 1 stopped at a fold, −1 failed; a crossing seen
+    between two orbits but not located is listed in ``unlocated``.
     """
     p0, p1 = float(p_span[0]), float(p_span[1])
     span = abs(p1 - p0)
@@ -286,9 +252,9 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
     sw = _Sweep(build, (p0, p1), rtol, atol, tol, scale)
     first = sw.shoot(p0, y0, math.inf, MAXITER, fail_fast=False)
     if not first.converged:
-        return OrbitBranch(np.empty(0), [], [], -1, f"no periodic orbit at p = {p0!r}: "
-                           f"{first.message}", sw.nfev)
+        return empty_branch(f"no periodic orbit at p = {p0!r}: {first.message}", len(y0), sw.nfev)
     ps, orbits, special, tried, seen = [p0], [first], [], 0, None
+    unlocated: list[Unlocated] = []
     status, message, sp = 0, f"reached p = {p1!r}", None
     if callback:
         callback(p0, first)
@@ -319,7 +285,11 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
         for kind in TYPES[1:]:
             if (g[kind] > 0) != (g_new[kind] > 0):
                 found = _locate_crossing(sw, kind, (p, o, g[kind]), (p_new, new, g_new[kind]))
-                special += [found] if found is not None else []
+                if isinstance(found, str):  # the estimate: where the test function's line crosses 0
+                    w = g[kind] / (g[kind] - g_new[kind])
+                    unlocated.append(Unlocated(kind, p + w * (p_new - p), o.y0 + w * (new.y0 - o.y0), found))
+                elif found is not None:
+                    special.append(found)
         seen = (sw.dist(new.y0, pred), p_new - p, order) if len(ps) > 1 else None
         ps.append(p_new)
         orbits.append(new)
@@ -330,4 +300,6 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
     if sp is not None:
         special.append(sp)
         status, message = 1, _FOLD.format(sp.param)
-    return OrbitBranch(np.array(ps), orbits, special, status, message, sw.nfev)
+    mu = np.array([q.multipliers for q in orbits])
+    return Branch(np.array(ps), np.array([q.y0 for q in orbits]), mu, np.array([q.stable for q in orbits]), special,
+                  status, message, unlocated=unlocated, orbits=orbits, nfev=sw.nfev)

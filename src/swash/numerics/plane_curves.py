@@ -1,4 +1,5 @@
-"""The objects of plane-curve continuation: problems f(x, p) = 0, windows, branches, special points.
+"""The objects of plane-curve continuation: problems f(x, p) = 0, windows, diagrams (their branches and
+special points are :mod:`.branches`' with the state y = (x,)).
 
 All step lengths and distances of the continuation are measured in window-normalised
 coordinates u = x / (x_hi − x_lo), v = p / (p_hi − p_lo) (the window is a unit square),
@@ -12,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .branches import Branch, SpecialPoint, Unlocated
 from .roots import RootError
 
 EDGE_TOL = 1e-9
@@ -60,43 +62,19 @@ class Window:
                 and self.p_lo - tp <= p <= self.p_hi + tp)
 
 
-@dataclass(frozen=True)
-class SpecialPoint:
-    type: str      # "fold" or "branch_point"
-    x: float
-    p: float
-    branch: int    # index of the branch it was found on
-
-
-@dataclass
-class Branch:
-    """A traced curve; points in order from one end to the other.
-
-    ``ends`` gives the reason the curve stops at its first and last point:
-    "edge" (clipped onto the window edge), "closed" (closed loop; the last
-    point repeats the first), "start" (one-way trace: the start point),
-    "max_steps", or "stalled" (step size fell below ds_min).
-    """
-
-    x: np.ndarray
-    p: np.ndarray
-    ends: tuple[str, str] = ("", "")
-    closed: bool = False
-
-
-@dataclass(frozen=True)
-class Unlocated:
-    """A special point seen between two traced points that could not be refined: its type, the
-    estimate (x, p) on the segment it was seen on, and why."""
-
-    type: str
-    x: float
-    p: float
-    reason: str
-
-
 @dataclass
 class Diagram:
     branches: list[Branch]
     special_points: list[SpecialPoint]   # deduplicated
     unlocated: list[Unlocated] = field(default_factory=list)
+
+
+def curve_branch(x, p, ends: tuple[str, str]) -> Branch:
+    """A traced plane curve as a :class:`.Branch`: state y = (x,), no spectrum, stability left to the analysis."""
+    x = np.asarray(x, dtype=float)
+    return Branch(np.asarray(p, dtype=float), x[:, None], np.empty((len(x), 0), dtype=complex), ends=ends)
+
+
+def curve_point(kind: str, x: float, p: float, branch: int = 0) -> SpecialPoint:
+    """A special point of a plane curve at (x, p) as a :class:`.SpecialPoint`."""
+    return SpecialPoint(kind, float(p), np.array([float(x)]), branch=branch)

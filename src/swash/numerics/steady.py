@@ -30,14 +30,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .steady_curve import (  # noqa: F401 - SpecialPoint and hopf_test are part of this module's API
-    NEWTON_MAXIT, Curve, SpecialPoint, corner, hopf_test, left_box, locate_all, switched, unit,
+from .branches import Branch, SpecialPoint, Unlocated, empty_branch
+from .steady_curve import (  # noqa: F401 - hopf_test is part of this module's API
+    NEWTON_MAXIT, Curve, corner, hopf_test, left_box, locate_all, switched, unit,
 )
 from .system import evaluate
 
@@ -68,27 +69,6 @@ class SteadyState:
     @property
     def stable(self) -> bool:
         return bool(self.converged and np.all(self.eigenvalues.real < 0.0))
-
-
-@dataclass
-class SteadyBranch:
-    """Steady states along the input, in curve order: ``param`` (k,), ``y`` (k, d), ``eigenvalues`` (k, d).
-
-    ``status`` 0 reached the end of the span, 1 left the state box (``message`` says where), -1 failed;
-    ``unlocated`` lists special points that were bracketed but could not be refined (with why).
-    """
-
-    param: np.ndarray
-    y: np.ndarray
-    eigenvalues: np.ndarray
-    special_points: list[SpecialPoint]
-    status: int
-    message: str
-    unlocated: list[str] = field(default_factory=list)
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.all(self.eigenvalues.real < 0.0, axis=1) if len(self.param) else np.zeros(0, dtype=bool)
 
 
 def steady_state(system: Any, y0: ArrayLike, *, row: int = 0, scale: ArrayLike | None = None,
@@ -142,7 +122,7 @@ def _state(system, y, row, ok, it, f, message) -> SteadyState:
 def trace_steady(system: Any, name: str, y0: ArrayLike, span: tuple[float, float], *,
                  scale: ArrayLike, row: int = 0, tol: float = 1e-11, ds_max: float | None = None,
                  du_max: float | None = None, box: tuple | None = None, max_points: int = MAX_POINTS,
-                 callback: Callable[[float, np.ndarray], object] | None = None) -> SteadyBranch:
+                 callback: Callable[[float, np.ndarray], object] | None = None) -> Branch:
     """Follow the steady states of one row through input ``name`` from span[0] (start guess ``y0``)
     until the branch leaves [min(span), max(span)] or the state ``box``; folds (where it turns
     back) and Hopf points on the way are located (module doc). ``scale`` (d,) sets the size of each
@@ -150,7 +130,11 @@ def trace_steady(system: Any, name: str, y0: ArrayLike, span: tuple[float, float
     is the longest step in the scaled arclength; ``du_max`` (optional) the longest step in the input
     alone, as a fraction of the span: where the branch is steep in the input a step may then be longer
     in arclength (up to ``ds_max``) while the input still moves by at most ``du_max`` (as predicted:
-    the step that leaves a corner follows the tangent before it)."""
+    the step that leaves a corner follows the tangent before it).
+
+    Returns a :class:`.Branch` whose spectrum is the eigenvalues of ∂f/∂y at each point (stable: all
+    real parts negative); status 0 reached the end of the span, 1 left the state box (``message`` says
+    where), −1 failed."""
     p0, p1 = (float(v) for v in span)
     if not (math.isfinite(p0) and math.isfinite(p1) and p0 != p1):
         raise ValueError(f"the span must be two different finite values; got {span}")
@@ -158,7 +142,7 @@ def trace_steady(system: Any, name: str, y0: ArrayLike, span: tuple[float, float
     curve = Curve(system, name, row, scale, width, box)
     first = steady_state(system.with_inputs(**{name: p0}), y0, row=row, scale=scale, tol=tol, box=box)
     if not first.converged:
-        return _empty(f"no steady state at the start ({name} = {p0!r}): {first.message}")
+        return empty_branch(f"no steady state at the start ({name} = {p0!r}): {first.message}")
     lo_p, hi_p = min(p0, p1) / width, max(p0, p1) / width
     z = np.r_[first.y / curve.scale, p0 / width]
     prev = np.zeros(curve.d + 1)
@@ -201,8 +185,9 @@ def trace_steady(system: Any, name: str, y0: ArrayLike, span: tuple[float, float
         z, t = z_new, t_new
         ds = min(ds * GROW, ds_max) if its <= EASY else ds
     zs = np.array(trace.points)
-    return SteadyBranch(zs[:, -1] * width, zs[:, :-1] * curve.scale, np.array(trace.eigs), trace.specials, status,
-                        message, trace.unlocated)
+    eigs = np.array(trace.eigs)
+    return Branch(zs[:, -1] * width, zs[:, :-1] * curve.scale, eigs, np.all(eigs.real < 0.0, axis=1),
+                  trace.specials, status, message, unlocated=trace.unlocated)
 
 
 def _trial_step(curve, z, t, ds: float, tol: float, lo_p: float, hi_p: float):
@@ -236,7 +221,7 @@ class _Trace:
         self.curve = curve
         self.points, self.tangents, self.eigs = [z], [t], [curve.eigenvalues(z)]
         self.specials: list[SpecialPoint] = []
-        self.unlocated: list[str] = []
+        self.unlocated: list[Unlocated] = []
 
     def add(self, z, t, z_new, t_new, tol: float) -> None:
         """The step z → z_new: its special points located, then the new point."""
@@ -244,9 +229,3 @@ class _Trace:
         self.points.append(z_new)
         self.tangents.append(t_new)
         self.eigs.append(self.curve.eigenvalues(z_new))
-
-
-def _empty(message: str) -> SteadyBranch:
-    return SteadyBranch(np.empty(0), np.empty((0, 0)), np.empty((0, 0), dtype=complex), [], -1, message)
-
-

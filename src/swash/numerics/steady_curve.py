@@ -10,10 +10,9 @@ earlier point, each trial a corrected point on the hyperplane at that arclength.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from .branches import SpecialPoint, Unlocated
 from .roots import RootError, illinois
 from .system import derivative_in_inputs, evaluate, input_index
 
@@ -32,17 +31,6 @@ bracket's ends is a jump of the test function (at a kink), not a zero."""
 TYPES = ("fold", "hopf")
 KEPT = 8
 """Evaluations of f and its Jacobians the continuation keeps (the most recent points)."""
-
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """Where the stability of a branch changes: ``type`` fold or hopf, at input ``param``, state ``y``,
-    with the spectrum there (eigenvalues of ∂f/∂y)."""
-
-    type: str
-    param: float
-    y: np.ndarray
-    eigenvalues: np.ndarray
 
 
 class Curve:
@@ -206,9 +194,10 @@ def locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
         if (ga[kind] > 0) == (gb[kind] > 0) or ga[kind] == 0.0:
             continue
         found = locate(curve, kind, za, ta, zb, ga[kind], gb[kind], tol)
-        if isinstance(found, str):
-            unlocated.append(f"{kind} between {curve.name} = {za[-1] * curve.span:.9g} and "
-                             f"{zb[-1] * curve.span:.9g} not refined: {found}")
+        if isinstance(found, str):  # the estimate: where the test function's line through a and b crosses 0
+            w = ga[kind] / (ga[kind] - gb[kind])
+            z = za + w * (zb - za)
+            unlocated.append(Unlocated(kind, float(z[-1] * curve.span), z[:-1] * curve.scale, found))
         elif found is not None:
             specials.append(found)
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .plane_curves import EDGE_TOL, Branch, ContinuationError, SpecialPoint
+from .plane_curves import EDGE_TOL, Branch, ContinuationError, SpecialPoint, curve_branch, curve_point
 from .special_points import BP_F_TOL, DUP_TOL, locate_between, locate_branch_point, locate_fold, scaled_tangents
 
 # --- step control (lengths in window-normalised units) -----------------------
@@ -322,17 +322,17 @@ class _March:
         return _Half(self.xs, self.ps, self.end, self.specials, self.first_fold, self.first_det)
 
 
-def trace_from(c, x0, p0, tu, tv, singular, two_way):
+def trace_from(c, x0, p0, tu, tv, singular, two_way) -> tuple[Branch, list[SpecialPoint]]:
     """Trace from a point on the curve; returns (Branch, [SpecialPoint])."""
     fwd = _March(c, x0, p0, tu, tv, singular).run()
     start_specials = []
     if singular:
         start_specials.append(("branch_point", x0, p0))
     if not two_way:
-        xs, ps, ends, closed = fwd.xs, fwd.ps, ("start", fwd.end), False
+        xs, ps, ends = fwd.xs, fwd.ps, ("start", fwd.end)
         specials = start_specials + fwd.specials
     elif fwd.end == "closed":
-        xs, ps, ends, closed = fwd.xs, fwd.ps, ("closed", "closed"), True
+        xs, ps, ends = fwd.xs, fwd.ps, ("closed", "closed")
         specials = start_specials + fwd.specials
     else:
         bwd = _March(c, x0, p0, -tu, -tv, singular).run()
@@ -359,11 +359,9 @@ def trace_from(c, x0, p0, tu, tv, singular, two_way):
                 c.unlocated.append((typ, x0, p0, str(exc)))
         xs = bwd.xs[::-1] + fwd.xs[1:]
         ps = bwd.ps[::-1] + fwd.ps[1:]
-        ends, closed = (bwd.end, fwd.end), False
+        ends = (bwd.end, fwd.end)
         specials = bwd.specials[::-1] + start_specials + fwd.specials
-    branch = Branch(np.array(xs, dtype=float), np.array(ps, dtype=float), ends, closed)
-    sps = [SpecialPoint(t, float(xx), float(pp), c.index) for t, xx, pp in specials]
-    return branch, sps
+    return curve_branch(xs, ps, ends), [curve_point(t, xx, pp, c.index) for t, xx, pp in specials]
 
 
 def start_point(c, x0, p0, tangent):

@@ -34,8 +34,8 @@ def _friction_band(ax, diagram: BifurcationDiagram, factor: float) -> None:
     inside = np.where(np.isfinite(f) & (np.abs(f) <= static), 1.0, 0.0)
     ax.contourf(P * factor, np.degrees(TH), inside, levels=[0.5, 1.5], colors=[BAND_COLOR], alpha=BAND_ALPHA,
                 zorder=0.5)
-    for e in diagram.band_edges:
-        ax.plot(e.param * factor, np.degrees(e.theta), color=BAND_COLOR, linewidth=0.9, zorder=1)
+    for b in (b for e in diagram.band_edges for b in e.branches):
+        ax.plot(b.param * factor, np.degrees(b.y[:, 0]), color=BAND_COLOR, linewidth=0.9, zorder=1)
 
 
 SPECIAL_STYLES = {"fold": ("o", "k", "fold (saddle-node)"), "branch_point": ("s", "tab:green", "branch point")}
@@ -52,9 +52,9 @@ def _special_points(ax, diagram: BifurcationDiagram, factor: float) -> list:
         points = sorted((s for s in diagram.special_points if s.type == kind), key=lambda s: s.param)
         if not points:
             continue
-        ax.plot([s.param * factor for s in points], [math.degrees(s.theta) for s in points], marker=marker,
+        ax.plot([s.param * factor for s in points], [math.degrees(s.y[0]) for s in points], marker=marker,
                 color=color, markersize=7, linestyle="none", zorder=5)
-        where = [f"{display_value(diagram.param, s.param)} ({math.degrees(s.theta):.3g}°)" for s in points[:LISTED]]
+        where = [f"{display_value(diagram.param, s.param)} ({math.degrees(s.y[0]):.3g}°)" for s in points[:LISTED]]
         more = f" and {len(points) - LISTED} more" if len(points) > LISTED else ""
         handles.append(Line2D([], [], color=color, marker=marker, linestyle="none",
                               label=f"{word} at {', '.join(where)}{more}"))
@@ -101,7 +101,7 @@ def plot_bifurcation(diagram: BifurcationDiagram, title: str, window: tuple[floa
     band_label = window_label(env)
     ax.axhspan(*band, color=WINDOW_STYLE["color"], alpha=WINDOW_STYLE["alpha"], linewidth=0, zorder=0)
     for branch in diagram.branches:
-        p, th, st = branch.param * factor, np.degrees(branch.theta), branch.stable
+        p, th, st = branch.param * factor, np.degrees(branch.y[:, 0]), branch.stable
         cuts = np.flatnonzero(st[1:] != st[:-1]) + 1
         for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, len(st)]):
             seg = slice(lo, min(hi + 1, len(st)))

@@ -148,7 +148,7 @@ def sweep_figure(r: LoopResult):
         fold = s.type == "fold"
         style = {"marker": "o" if fold else "D", "color": "k" if fold else "tab:red", "markersize": 6 if fold else 7,
                  "linestyle": "none", "zorder": 6}
-        ax.plot([s.param * factor], [s.displacement / CM3], **style)
+        ax.plot([s.param * factor], [s.values["displacement"] / CM3], **style)
         ax_p.plot([s.param * factor], [s.y[2] / BAR], **style)
     lo, hi = (_cc(v, r) for v in r.window)
     stable = [v for sp in sw.speeds for b in sp.branches for v in b.outputs[b.stable, 3] / CM3]
@@ -183,7 +183,7 @@ def _listed(points, name: str, most: int = 3) -> str:
     """Where the special points are, for the legend (not labels on the curves): " at 1.2 A (3.4 Hz), ..."."""
     if not points:
         return ""
-    words = [_input(name, s.param) + ("" if s.type == "fold" else f" ({s.frequency / (2 * math.pi):.3g} Hz)")
+    words = [_input(name, s.param) + ("" if s.type == "fold" else f" ({s.values['frequency'] / (2 * math.pi):.3g} Hz)")
              for s in sorted(points, key=lambda s: s.param)[:most]]
     return " at " + ", ".join(words) + (f" and {len(points) - most} more" if len(points) > most else "")
 

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from ..analyses.tolerance import NON_PHYSICAL, ToleranceResult
+from ..analyses.reasons import NON_PHYSICAL_SAMPLE
+from ..analyses.tolerance import ToleranceResult
 from ..analyses.tolerance.stats import FINE_BINS
 from .common import figure, plain
 
@@ -39,7 +40,7 @@ def plot_histogram(result: ToleranceResult, title: str):
     ax.set_ylabel("samples")
     ax.grid(True, alpha=0.3)
     note = f"; {outside} beyond the plotted range" if outside else ""
-    non_phys = result.reasons.get(NON_PHYSICAL, 0)
+    non_phys = result.reasons.get(NON_PHYSICAL_SAMPLE, 0)
     note += f"; {non_phys} non-physical not shown" if non_phys else ""
     ax.set_title(f"{plain(title)}: {result.samples:,} samples, {100 * result.fail_fraction:.3g} % fail{note}", fontsize=10)
     ax.legend(fontsize=8, loc="best")

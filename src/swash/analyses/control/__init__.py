@@ -36,7 +36,7 @@ there is extrapolated from three points (Richardson in √ε, to about 1e-11 rel
 """
 
 from .curve import CURVE, GRID, Curve, Fold, Plant, Span, curve_at
-from .verdict import REASONS, ControlResult, Failure, control_curve, failure_words
+from .verdict import ControlResult, Failure, control_curve, failure_words
 
-__all__ = ["CURVE", "GRID", "REASONS", "ControlResult", "Curve", "Failure", "Fold", "Plant", "Span", "control_curve",
+__all__ = ["CURVE", "GRID", "ControlResult", "Curve", "Failure", "Fold", "Plant", "Span", "control_curve",
            "curve_at", "failure_words"]

@@ -15,10 +15,6 @@ from ..envelope import Envelope
 from ..results import Source, Table
 from .curve import Curve, Fold, Plant, SearchGrid, Span, at_speeds, curves_at, search_grid, sign_changes
 
-REASONS = ("fold", "unreachable", "band_unreachable")
-"""Why a design is not controllable: the curve folds (dPc/dθ reaches 0 in the window, edges
-included), it needs a crankcase pressure outside [Ps, Pd], or with dry friction an edge of the band
-Pc ± ΔPc does."""
 
 
 @dataclass(frozen=True)
@@ -32,7 +28,7 @@ class Failure:
 
 
 def failure_words(reason: str, speed: float, theta: float, crankcase: float, suction: float, discharge: float) -> str:
-    """Why a curve fails (one of :data:`REASONS`) at (ω, θ, Pc), in words and people's units."""
+    """Why a curve fails (one of :data:`swash.analyses.reasons.CONTROL`) at (ω, θ, Pc), in words and people's units."""
     at = f"{speed / RPM:.6g} rpm (θ = {math.degrees(theta):.4g}°, Pc = {crankcase / BAR:.6g} bar)"
     if reason == "fold":
         return f"fold at {at}: dPc/dθ reaches 0, the stroke jumps"

@@ -177,9 +177,10 @@ def _edges_doc(sweep: LoopSweep) -> list[dict]:
 
 
 def _special_doc(s) -> dict:
-    return {"type": s.type, "omega": s.omega, "param": s.param, "theta": float(s.y[0]), "crankcase": float(s.y[2]),
-            "suction": float(s.y[3]) if len(s.y) > 3 else None, "displacement": s.displacement,
-            "frequency": s.frequency, "eigenvalues": [[float(v.real), float(v.imag)] for v in s.eigenvalues]}
+    v = s.values
+    return {"type": s.type, "omega": v["omega"], "param": s.param, "theta": float(s.y[0]), "crankcase": float(s.y[2]),
+            "suction": float(s.y[3]) if len(s.y) > 3 else None, "displacement": v["displacement"],
+            "frequency": v["frequency"], "eigenvalues": [[float(e.real), float(e.imag)] for e in s.spectrum]}
 
 
 def _sweep_doc(sweep: LoopSweep) -> dict:

@@ -20,12 +20,14 @@ coming down, whichever its stroke does: the loop's hysteresis band (:func:`band_
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ...model.loop import LoopSystem
-from ...numerics.steady import SteadyBranch, trace_steady
+from ...numerics.branches import Branch, SpecialPoint
+from ...numerics.steady import trace_steady
+from ..results import BandEdge
 from .steady import shown, state_box, state_scale, steady_states
 
 SWEEP_POINTS = 200
@@ -40,55 +42,10 @@ SAME_END = 1e-6
 """A steady state at an end of the range lies on a traced branch when their θ differ by less [rad]."""
 
 
-@dataclass(frozen=True)
-class Branch:
-    """One continuous branch of steady states at one speed, in curve order: the swept input's ``param``
-    values (k,), the states ``y`` (k, d), the eigenvalues (k, d), the outputs (k, 5) of the system."""
-
-    param: np.ndarray
-    y: np.ndarray
-    eigenvalues: np.ndarray
-    outputs: np.ndarray
-    status: int
-    message: str
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.all(self.eigenvalues.real < 0.0, axis=1)
-
-
-@dataclass(frozen=True)
-class LoopSpecial:
-    """A fold or Hopf point of the characteristic at speed ``omega`` and input value ``param``: the
-    state there, its displacement and eigenvalues; ``frequency`` the Hopf pair's |Im λ| [rad/s]."""
-
-    type: str
-    omega: float
-    param: float
-    y: np.ndarray
-    displacement: float
-    eigenvalues: np.ndarray
-
-    @property
-    def frequency(self) -> float | None:
-        if self.type != "hopf":
-            return None
-        near = np.argsort(np.abs(self.eigenvalues.real))[:2]
-        return float(np.max(np.abs(self.eigenvalues[near].imag)))
-
-
-@dataclass(frozen=True)
-class BandEdge:
-    """One edge of the friction band at one speed: the loop's steady states with f = σ M_s on the plate.
-    σ = +1 the plate follows while its stroke falls (``motion`` "destroke"), σ = −1 while it rises."""
-
-    sign: int
-    omega: float
-    branches: list[Branch]
-
-    @property
-    def motion(self) -> str:
-        return "destroke" if self.sign > 0 else "upstroke"
+def hopf_frequency(eigenvalues: np.ndarray) -> float:
+    """The angular frequency [rad/s] of the pair of eigenvalues nearest the imaginary axis: |Im λ|."""
+    near = np.argsort(np.abs(eigenvalues.real))[:2]
+    return float(np.max(np.abs(eigenvalues[near].imag)))
 
 
 @dataclass(frozen=True)
@@ -98,7 +55,7 @@ class SpeedSweep:
 
     omega: float
     branches: list[Branch]
-    specials: list[LoopSpecial]
+    specials: list[SpecialPoint]
     notes: list[str] = field(default_factory=list)
     edges: list[BandEdge] = field(default_factory=list)
 
@@ -112,11 +69,11 @@ class LoopSweep:
     speeds: list[SpeedSweep]
 
     @property
-    def folds(self) -> list[LoopSpecial]:
+    def folds(self) -> list[SpecialPoint]:
         return [s for sp in self.speeds for s in sp.specials if s.type == "fold"]
 
     @property
-    def hopf(self) -> list[LoopSpecial]:
+    def hopf(self) -> list[SpecialPoint]:
         return [s for sp in self.speeds for s in sp.specials if s.type == "hopf"]
 
     @property
@@ -129,13 +86,14 @@ class LoopSweep:
         return self.found and all(bool(np.all(b.stable)) for sp in self.speeds for b in sp.branches)
 
 
-def _branch(system: LoopSystem, name: str, got: SteadyBranch) -> Branch:
+def _branch(system: LoopSystem, name: str, got: Branch) -> Branch:
+    """The traced branch with the system's outputs at each point."""
     if name == "suction":  # the outputs depend on a given Ps: point by point
         outputs = np.array([system.with_inputs(suction=p).output(0.0, y[None, :], None)[0]
                             for p, y in zip(got.param, got.y)])
     else:  # on the states alone
         outputs = system.output(0.0, got.y, None)
-    return Branch(got.param, got.y, got.eigenvalues, outputs, got.status, got.message)
+    return replace(got, special_points=[], unlocated=[], outputs=outputs)
 
 
 def _covered(branches: list[Branch], p: float, theta: float) -> bool:
@@ -155,7 +113,7 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
              if not found]
     box, scale = state_box(system), state_scale(system)
     branches: list[Branch] = []
-    specials: list[LoopSpecial] = []
+    specials: list[SpecialPoint] = []
     for start, stop in ((lo, hi), (hi, lo)):
         for seed in seeds[start][0]:
             if _covered(branches, start, seed.theta):
@@ -168,7 +126,7 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
                 continue
             if got.status != 0:
                 notes.append(_early(system, name, start, got))
-            notes.extend(got.unlocated)
+            notes.extend(u.words(lambda v: shown(name, v)) for u in got.unlocated)
             branches.append(_branch(system, name, got))
             specials.extend(_special(system, name, s) for s in got.special_points)
     specials.sort(key=lambda s: s.param)
@@ -176,7 +134,7 @@ def trace_speed(system: LoopSystem, name: str, span: tuple[float, float], window
     return SpeedSweep(system.omega, branches, _unique(specials), [f"at {at}: {n}" for n in notes])
 
 
-def _early(system: LoopSystem, name: str, start: float, got: SteadyBranch) -> str:
+def _early(system: LoopSystem, name: str, start: float, got: Branch) -> str:
     """Why a branch ends before the far end of the range, in people's units."""
     theta, p = math.degrees(float(got.y[-1, 0])), shown(name, float(got.param[-1]))
     where = f"from {shown(name, start)} ends at {p}, θ = {theta:.4g}°"
@@ -188,15 +146,18 @@ def _early(system: LoopSystem, name: str, start: float, got: SteadyBranch) -> st
     return f"the branch {where}: the continuation stalled there"
 
 
-def _special(system: LoopSystem, name: str, s) -> LoopSpecial:
+def _special(system: LoopSystem, name: str, s: SpecialPoint) -> SpecialPoint:
+    """The special point with the values the characteristic names there: the speed ``omega``, the
+    ``displacement``, and a Hopf pair's ``frequency`` |Im λ| [rad/s] (None at a fold)."""
     at = system.with_inputs(**{name: s.param})
     out = at.output(0.0, s.y[None, :], None)[0]
-    return LoopSpecial(s.type, at.omega, float(s.param), s.y, float(out[3]), s.eigenvalues)
+    frequency = hopf_frequency(s.spectrum) if s.type == "hopf" else None
+    return replace(s, values={"omega": at.omega, "displacement": float(out[3]), "frequency": frequency})
 
 
-def _unique(specials: list[LoopSpecial]) -> list[LoopSpecial]:
+def _unique(specials: list[SpecialPoint]) -> list[SpecialPoint]:
     """One of each special point two branches both located (traced from either end)."""
-    out: list[LoopSpecial] = []
+    out: list[SpecialPoint] = []
     for s in specials:
         if not any(o.type == s.type and abs(o.param - s.param) <= 1e-9 * max(1.0, abs(s.param))
                    and abs(o.y[0] - s.y[0]) < SAME_END for o in out):

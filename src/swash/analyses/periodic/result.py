@@ -9,43 +9,30 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...model import Design
+from ...numerics.branches import SpecialPoint
 from ..results import Source, Table
 from .figures import OrbitCurve, OrbitPoint
 
 
-@dataclass(frozen=True)
-class SpecialPoint:
-    """Where a multiplier leaves the unit circle along the sweep: ``type`` fold, period_doubling or
-    neimark_sacker, at parameter ``param`` (SI), with the orbit's start and multipliers there."""
-
-    type: str
-    param: float
-    omega: float
-    crankcase: float
-    theta0: float
-    theta_dot0: float
-    multipliers: np.ndarray
-    averaged_equilibrium: float | None
-    natural_frequency: float | None
-    n: int
-    """Pistons: the pulses come at n ω."""
-
-    @property
-    def frequency_ratio(self) -> float | None:
-        """n ω over the natural frequency of the linearisation at the averaged equilibrium."""
-        return None if not self.natural_frequency else self.n * self.omega / self.natural_frequency
-
-    def as_dict(self) -> dict:
-        return {"type": self.type, "param": self.param, "omega": self.omega, "crankcase": self.crankcase,
-                "theta0": self.theta0, "theta_dot0": self.theta_dot0,
-                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
-                "averaged_equilibrium": self.averaged_equilibrium, "natural_frequency": self.natural_frequency,
-                "frequency_ratio": self.frequency_ratio}
+def special_point_dict(s: SpecialPoint) -> dict:
+    """A special point of the sweep in the JSON document: the orbit's start (θ0, θ'0), its multipliers,
+    and the quantities the sweep names there (ω, Pc, the averaged equilibrium, its natural frequency,
+    n ω over it)."""
+    v = s.values
+    return {"type": s.type, "param": s.param, "omega": v["omega"], "crankcase": v["crankcase"],
+            "theta0": float(s.y[0]), "theta_dot0": float(s.y[1]),
+            "multipliers": [[float(m.real), float(m.imag)] for m in s.spectrum],
+            "averaged_equilibrium": v["averaged_equilibrium"], "natural_frequency": v["natural_frequency"],
+            "frequency_ratio": v["frequency_ratio"]}
 
 
 @dataclass(frozen=True)
 class Sweep:
-    """Orbits along ``param`` from ``start`` to ``stop``; ``complete`` when the end was reached."""
+    """Orbits along ``param`` from ``start`` to ``stop``; ``complete`` when the end was reached. Each special
+    point carries the orbit's start (θ0, θ'0) as its state, its multipliers, and ``values`` omega,
+    crankcase, averaged_equilibrium, natural_frequency and frequency_ratio (n ω over the natural
+    frequency; None where there is no averaged equilibrium); ``unlocated`` says which crossings were
+    seen but not located, and why."""
 
     param: str
     start: float
@@ -54,6 +41,7 @@ class Sweep:
     special_points: tuple[SpecialPoint, ...]
     status: int
     message: str
+    unlocated: tuple[str, ...] = ()
 
     @property
     def complete(self) -> bool:
@@ -61,7 +49,7 @@ class Sweep:
 
     def as_dict(self) -> dict:
         return {"param": self.param, "start": self.start, "stop": self.stop, "complete": self.complete,
-                "message": self.message}
+                "message": self.message, "unlocated": list(self.unlocated)}
 
 
 @dataclass(frozen=True)
@@ -122,7 +110,7 @@ class PeriodicResult:
         if self.sweep is not None:
             doc["sweep"] = self.sweep.as_dict() | {"source": self.sweep_source}
             doc["points"] = [p.as_dict() for p in self.sweep.points]
-            doc["special_points"] = [s.as_dict() for s in self.sweep.special_points]
+            doc["special_points"] = [special_point_dict(s) for s in self.sweep.special_points]
         return doc
 
     def tables(self) -> dict[str, Table]:

@@ -5,20 +5,22 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
 
 from ...model import Design
 from ...model.units import BAR, RPM
-from ...numerics.periodic import OrbitBranch, trace_orbits
+from ...numerics.branches import Branch, SpecialPoint
+from ...numerics.periodic import trace_orbits
 from ..shooting_cost import ORBIT_STEPS, PERIODS_PER_POINT, SWEEP_STEPS, shooting_cost
 from .figures import OrbitPoint, orbit_point
 from .problem import (
     JUMP, Plate, averaged_equilibrium, natural_frequency, no_equilibrium_message, on_stop_message, past_stop_message,
     start_equilibrium,
 )
-from .result import PeriodicResult, SpecialPoint, Sweep
+from .result import PeriodicResult, Sweep
 
 PARAMS = ("omega", "crankcase")
 """What --sweep may follow."""
@@ -69,12 +71,13 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
         w, pc = at(p)
         return plate_at(pc).problem(w, pc)
 
-    branch: OrbitBranch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1),
+    branch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1),
                                        rtol=SWEEP_TOL, atol=SWEEP_TOL, tol=SWEEP_TOL)
     pts, struck = _orbit_points(d, param, at, branch, plate_at, start, stops)
     specials = _special_points(d, param, at, branch, pts, p0)
+    unlocated = tuple(u.words(lambda v: _sweep_value(v, param)) for u in branch.unlocated)
     sweep = Sweep(param, p0, p1, tuple(pts), tuple(specials), 3 if struck else branch.status,
-                  struck or _sweep_message(branch, param))
+                  struck or _sweep_message(branch, param), unlocated)
     if not pts:  # the first shot's own words, after the numerics' "no periodic orbit at p = ...:"
         message = f"no periodic orbit at the start of the sweep: {struck}" if struck else (
             f"no periodic orbit found from the averaged equilibrium θ = {math.degrees(start):.6g}° at the start of "
@@ -85,7 +88,7 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
     return _sweep_result(d, sweep, info)
 
 
-def _orbit_points(d: Design, param: str, at, branch: OrbitBranch, plate_at, start: float,
+def _orbit_points(d: Design, param: str, at, branch: Branch, plate_at, start: float,
                   stops) -> tuple[list[OrbitPoint], str | None]:
     """The figures of the branch's orbits, each with the averaged equilibrium followed from ``start``, up to
     the first orbit that reaches a stop; and why the sweep ends there (None: no orbit reaches one)."""
@@ -105,7 +108,7 @@ def _orbit_points(d: Design, param: str, at, branch: OrbitBranch, plate_at, star
     return pts, None
 
 
-def _special_points(d: Design, param: str, at, branch: OrbitBranch, pts: list[OrbitPoint],
+def _special_points(d: Design, param: str, at, branch: Branch, pts: list[OrbitPoint],
                     p0: float) -> list[SpecialPoint]:
     """The branch's special points on the part of it that was kept (up to the last orbit point), each with the
     averaged equilibrium nearest the orbit point beside it; none when no orbit was kept (the first reaches a stop)."""
@@ -116,10 +119,11 @@ def _special_points(d: Design, param: str, at, branch: OrbitBranch, pts: list[Or
         w, pc = at(s.param)
         dp = d.with_values(crankcase=pc)
         near_avg = min(pts, key=lambda q: abs(getattr(q, param) - s.param)).averaged_equilibrium
-        avg = averaged_equilibrium(dp, w, near_avg if near_avg is not None else float(s.y0[0]))
+        avg = averaged_equilibrium(dp, w, near_avg if near_avg is not None else float(s.y[0]))
         wn = None if avg is None else natural_frequency(dp, w, avg)
-        specials.append(SpecialPoint(s.type, s.param, w, pc, float(s.y0[0]), float(s.y0[1]),
-                                     np.asarray(s.multipliers, dtype=complex), avg, wn, d.n))
+        values = {"omega": w, "crankcase": pc, "averaged_equilibrium": avg, "natural_frequency": wn,
+                  "frequency_ratio": d.n * w / wn if wn else None}
+        specials.append(replace(s, spectrum=np.asarray(s.spectrum, dtype=complex), values=values))
     return [sp for sp in specials if (sp.param - p0) * (sp.param - getattr(pts[-1], param)) <= 0]
 
 
@@ -167,7 +171,7 @@ def _sweep_value(p: float, param: str) -> str:
     return f"{p / RPM:.6g} rpm" if param == "omega" else f"{p / BAR:.6g} bar"
 
 
-def _sweep_message(branch: OrbitBranch, param: str) -> str:
+def _sweep_message(branch: Branch, param: str) -> str:
     def shown(p):
         return _sweep_value(p, param)
 

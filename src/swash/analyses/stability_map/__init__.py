@@ -27,7 +27,8 @@ from ..results import Source, Table
 from .dal_one import Curve, dal_one_curves
 from .edge import Edge, edge_points
 from .folds import Cusp, FoldCurve, FoldSet, fold_curves
-from .grid import DEFAULT_GRID, MAX_GRID, NON_PHYSICAL, Axis, VerdictGrid, design_at, verdict_grid
+from ..reasons import NON_PHYSICAL_CELL
+from .grid import DEFAULT_GRID, MAX_GRID, Axis, VerdictGrid, design_at, verdict_grid
 
 __all__ = [
     "DEFAULT_GRID", "MAX_GRID", "Axis", "Curve", "Cusp", "Edge", "FoldCurve", "FoldSet", "StabilityMap",
@@ -52,7 +53,7 @@ class StabilityMap:
     notes: tuple[str, ...] = ()
 
     def as_dict(self) -> dict:
-        non_physical = float(np.mean(self.grid.reason == NON_PHYSICAL))
+        non_physical = float(np.mean(self.grid.reason == NON_PHYSICAL_CELL))
         return self.source.as_dict() | {
             "x": self.x.as_dict() | {"cut": self.cuts[0]},
             "y": self.y.as_dict() | {"cut": self.cuts[1]},

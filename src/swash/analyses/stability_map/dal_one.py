@@ -70,4 +70,4 @@ def dal_one_curves(d: Design, x: Axis, y: Axis) -> tuple[Curve, ...]:
     if not np.any(c[1:, :]) and not np.any(c[:, 1:]):
         return ()  # Λδ does not change over the window (e.g. m_G at λ = 1)
     diagram = trace_all(_PlaneProblem(c), Window(x.lo, x.hi, y.lo, y.hi), ds_max=FOLD_DS_MAX)
-    return tuple(Curve(np.asarray(b.x, float), np.asarray(b.p, float)) for b in diagram.branches if len(b.x) >= 2)
+    return tuple(Curve(b.y[:, 0], b.param) for b in diagram.branches if len(b.param) >= 2)

@@ -333,7 +333,7 @@ def fold_curves(d: Design, x: Axis, y: Axis, omega: float | None = None,
                         nx=FOLD_SCAN[0], np_=FOLD_SCAN[1], ds_max=FOLD_DS_MAX)
     curves = []
     for b in diagram.branches:
-        for th, p in _inside_runs(system, np.asarray(b.x, float), np.asarray(b.p, float)):
+        for th, p in _inside_runs(system, b.y[:, 0], b.param):
             q = system.q_of_v(system.v(th, p))
             cx, cy = system.to_xy(p, q)
             curves.append(FoldCurve(np.asarray(cx, float), np.asarray(cy, float), th))
@@ -341,12 +341,13 @@ def fold_curves(d: Design, x: Axis, y: Axis, omega: float | None = None,
     for sp in diagram.special_points:
         # a fold of h in p where f_θθ ≠ 0 is no cusp: there f_q = 0 (a transcritical point, as
         # where G(θ̄) = 0 makes θ̄ an equilibrium at every speed) and the fold curve is smooth
-        if sp.type != "fold" or not system.is_cusp(float(sp.x), float(sp.p)):
+        theta = float(sp.y[0])
+        if sp.type != "fold" or not system.is_cusp(theta, sp.param):
             continue
-        v = float(system.v(float(sp.x), float(sp.p)))
+        v = float(system.v(theta, sp.param))
         if system.inside(v):
-            cx, cy = system.to_xy(float(sp.p), float(system.q_of_v(v)))
-            cusps.append(Cusp(float(cx), float(cy), float(sp.x)))
+            cx, cy = system.to_xy(sp.param, float(system.q_of_v(v)))
+            cusps.append(Cusp(float(cx), float(cy), theta))
     cusps.sort(key=lambda c: (c.x, c.y))
     return FoldSet(tuple(curves), tuple(cusps), None if has_omega else omega, t_range, system)
 

@@ -11,13 +11,12 @@ from ...model.coefficients import design_columns
 from ...model.domain import physical
 from ..check import NONE, check_arrays
 from ..envelope import Envelope
+from ..reasons import NON_PHYSICAL_CELL
 from .edge import Edge, refine_edge
 
 DEFAULT_GRID = 200
 """Grid points per axis of the verdict grid."""
 MAX_GRID = 2000
-NON_PHYSICAL = "non_physical"
-"""The reason of a grid point whose fields together leave the physical domain."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +70,7 @@ def verdict_grid(d: Design, x: Axis, y: Axis, env: Envelope, n: int = DEFAULT_GR
     if "omega" not in (x.param, y.param):
         X, Y = np.meshgrid(xs, ys)
         passed, reason = _checked(d, {x.param: X.ravel(), y.param: Y.ravel()}, env, (n, n))
-        boundary = refine_edge(d, (x.param, y.param), env, xs, ys, passed, reason != NON_PHYSICAL)
+        boundary = refine_edge(d, (x.param, y.param), env, xs, ys, passed, reason != NON_PHYSICAL_CELL)
         return VerdictGrid(xs, ys, passed, reason, boundary=boundary)
     other, other_vals, speeds = (y, ys, xs) if x.param == "omega" else (x, xs, ys)
     D = Coefficients.from_columns(**design_columns(d, {other.param: other_vals}))
@@ -100,7 +99,7 @@ def _checked(d: Design, values: dict, env: Envelope, shape) -> tuple[np.ndarray,
     cols = design_columns(d, values)
     ok = np.broadcast_to(physical(cols | {"n": d.n, "bore": d.bore}), np.shape(next(iter(values.values()))))
     passed = np.zeros(ok.shape, dtype=bool)
-    reason = np.full(ok.shape, NON_PHYSICAL, dtype=object)
+    reason = np.full(ok.shape, NON_PHYSICAL_CELL, dtype=object)
     if ok.any():
         inside = {k: (np.asarray(v)[ok] if np.ndim(v) else v) for k, v in cols.items()}
         res = check_arrays(Coefficients.from_columns(**inside), env)

@@ -51,16 +51,16 @@ has the keys ``file``, ``name``, ``samples``, ``seed``,
 ``block_size``, ``envelope`` {omega_min, omega_max, theta_min, theta_max, source},
 ``nominal`` {dal, passed, reason}, ``dal`` {mean, std, p01, p50, p99, min, max, count},
 ``failures``, ``fail_fraction``, ``fail_ci`` [lo, hi], ``reasons`` {reason: count} (every
-reason of :data:`REASONS`, zeros included) and ``sensitivity`` (the CSV rows as objects, in
+reason of :data:`swash.analyses.reasons.SAMPLE`, zeros included) and ``sensitivity`` (the CSV rows as objects, in
 ranking order), all in SI units.
 """
 
 
 from .runner import tolerance
-from .sampling import BLOCK, DISTRIBUTIONS, NON_PHYSICAL, REASONS, Plan, Variation, draw, histogram_edges, sample_columns
+from .sampling import BLOCK, DISTRIBUTIONS, Plan, Variation, draw, histogram_edges, sample_columns
 from .stats import CSV_COLUMNS, FieldSensitivity, ToleranceResult, wilson_interval
 
 __all__ = [
-    "BLOCK", "CSV_COLUMNS", "DISTRIBUTIONS", "NON_PHYSICAL", "REASONS", "FieldSensitivity", "Plan", "ToleranceResult",
+    "BLOCK", "CSV_COLUMNS", "DISTRIBUTIONS", "FieldSensitivity", "Plan", "ToleranceResult",
     "Variation", "draw", "histogram_edges", "sample_columns", "tolerance", "wilson_interval",
 ]

@@ -16,7 +16,8 @@ from ...model import Coefficients, Design
 from ...model.parameters import VARIABLE
 from ..check import check_arrays
 from ..envelope import Envelope
-from .sampling import BLOCK, REASONS, Plan, Variation, evaluate_blocks, histogram_edges
+from ..reasons import SAMPLE
+from .sampling import BLOCK, Plan, Variation, evaluate_blocks, histogram_edges
 from .stats import BlockStats, FieldSensitivity, ToleranceResult, percentile, wilson_interval
 
 AHEAD = 2
@@ -105,7 +106,7 @@ def summarise(plan: Plan, acc: BlockStats, nominal: dict) -> ToleranceResult:
     return ToleranceResult(
         samples=n, seed=plan.seed, block_size=plan.block_size, envelope=plan.envelope, variations=plan.variations,
         nominal_dal=d0, nominal_passed=nominal["passed"], nominal_reason=nominal["reason"], dal=dal,
-        failures=acc.failures, fail_ci=wilson_interval(acc.failures, n), reasons={k: acc.reasons.get(k, 0) for k in REASONS},
+        failures=acc.failures, fail_ci=wilson_interval(acc.failures, n), reasons={k: acc.reasons.get(k, 0) for k in SAMPLE},
         sensitivity=sens, edges=plan.edges, hist_pass=acc.hist_pass, hist_fail=acc.hist_fail,
     )
 

@@ -12,9 +12,9 @@ from ...model.coefficients import design_columns
 from ...model.dal import dal_of
 from ...model.domain import physical as physical_fields
 from ...model.parameters import VARIABLE, theta_limit
-from ..check import REASONS as CHECK_REASONS
 from ..check import check_arrays
 from ..envelope import Envelope
+from ..reasons import CHECK, NON_PHYSICAL_SAMPLE
 from .stats import FINE_BINS, BlockStats
 
 DISTRIBUTIONS = ("normal", "uniform")
@@ -22,8 +22,6 @@ STANDARD_DEVIATION = {"normal": 1.0, "uniform": 1.0 / math.sqrt(3.0)}
 """Standard deviation of the standard variate u of each distribution."""
 TERCILE = {"normal": 0.4307272992954576, "uniform": 1.0 / 3.0}
 """u beyond ±this lies in the lowest / highest third of the distribution."""
-NON_PHYSICAL = "non-physical"
-REASONS = (*CHECK_REASONS, NON_PHYSICAL)
 BLOCK = 65_536
 """Samples per block: the unit of random streams, of work and of reduction."""
 PILOT = 4096
@@ -103,11 +101,11 @@ def physical(cols: dict) -> np.ndarray:
 def _check(plan: Plan, cols: dict, ok: np.ndarray):
     """Failures (non-physical ones included) and their reasons."""
     failed = ~ok
-    reasons = {NON_PHYSICAL: int(failed.sum())} | dict.fromkeys(CHECK_REASONS, 0)
+    reasons = {NON_PHYSICAL_SAMPLE: int(failed.sum())} | dict.fromkeys(CHECK, 0)
     if ok.any():
         res = check_arrays(Coefficients.from_columns(**{k: v[ok] for k, v in cols.items()}), plan.envelope)
         failed[ok] = ~res["passed"]
-        reasons |= {name: int(np.count_nonzero(res["reason"] == name)) for name in CHECK_REASONS}
+        reasons |= {name: int(np.count_nonzero(res["reason"] == name)) for name in CHECK}
     return failed, reasons
 
 
