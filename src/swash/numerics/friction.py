@@ -129,6 +129,33 @@ class FrictionEvents:
         if moving.size:
             b.f[moving] = b.call(b.t[moving], b.y[moving], moving)
 
+    def reversals(self, idx, t, h, F, y_old, turning, t_stop, interpolate) -> np.ndarray:
+        """The positions (in idx) of the accepted steps that end at a reversal of q', earlier than their stop
+        crossing if any; t_stop is moved there. A reversal that changes nothing (no stick, no kinetic moment)
+        only flips the row's sign."""
+        if not turning.any():
+            return np.empty(0, dtype=int)
+        rows, xr = self.locate(idx, F[:, 1], y_old[1], interpolate, turning)
+        if rows.size == 0:
+            return rows
+        t_rev = np.minimum(t[rows] + xr * h[rows], t_stop[rows])
+        earlier = t_rev < t_stop[rows]
+        rows, t_rev, xr = rows[earlier], t_rev[earlier], xr[earlier]
+        ends = self.decide(idx[rows], t_rev, interpolate(F[:, :, rows], y_old[:, rows], xr).T)
+        rows = rows[ends]
+        t_stop[rows] = t_rev[ends]
+        return rows
+
+    def releases(self, idx, t, h, F, y_old, t_stop, interpolate) -> np.ndarray:
+        """The positions (in idx) of held rows whose step ends where the net moment breaks loose (a system with
+        more states than the pair); t_stop is moved there."""
+        if not self.s.hold_states:
+            return np.empty(0, dtype=int)
+        rows, x = self.locate_release(idx, t, h, F, y_old, interpolate)
+        if rows.size:
+            t_stop[rows] = np.minimum(t[rows] + x * h[rows], t_stop[rows])
+        return rows
+
     def locate_release(self, idx, t, h, F, y_old, interpolate) -> tuple[np.ndarray, np.ndarray]:
         """Positions in idx of held rows whose step takes N past what holds them (M_s, or a stop: :meth:`held_by`),
         and x in (0, 1] of the first time (N on the dense output of every state)."""

@@ -286,8 +286,10 @@ class _Batch:
         crossed, x = self.events.locate(idx, F[:, 0], y[:, 0], interpolate, near)
         t_stop = t_new.copy()
         t_stop[crossed] = np.minimum(t[crossed] + x * h[crossed], t_new[crossed])
-        reversed_ = self._reversals(idx, t, h, F, y_old, turning, t_stop)
-        released = self._releases(idx, t, h, F, y_old, t_stop)
+        none = np.empty(0, dtype=int)
+        reversed_, released = (none, none) if self.friction is None else (
+            self.friction.reversals(idx, t, h, F, y_old, turning, t_stop, interpolate),
+            self.friction.releases(idx, t, h, F, y_old, t_stop, interpolate))
         if self.recorder is not None:
             ended = np.zeros(len(idx), dtype=bool)
             ended[np.concatenate([crossed, reversed_, released]).astype(int)] = True
@@ -310,34 +312,6 @@ class _Batch:
         if crossed.size:
             y_event = interpolate(F[:, :, crossed], y_old[:, crossed], x).T
             self.events.handle(idx[crossed], t_stop[crossed], y_event)
-
-    def _reversals(self, idx, t, h, F, y_old, turning, t_stop):
-        """The positions (in idx) of the steps that end at a reversal of q' (dry friction, :mod:`.friction`),
-        earlier than their stop crossing if any; t_stop is moved there. A reversal that changes nothing
-        (no stick, no kinetic moment) only flips the row's sign."""
-        if self.friction is None or not turning.any():
-            return np.empty(0, dtype=int)
-        rows, xr = self.friction.locate(idx, F[:, 1], y_old[1], self.method.interpolate, turning)
-        if rows.size == 0:
-            return rows
-        t_rev = np.minimum(t[rows] + xr * h[rows], t_stop[rows])
-        earlier = t_rev < t_stop[rows]
-        rows, t_rev, xr = rows[earlier], t_rev[earlier], xr[earlier]
-        y_rev = self.method.interpolate(F[:, :, rows], y_old[:, rows], xr).T
-        ends = self.friction.decide(idx[rows], t_rev, y_rev)
-        rows = rows[ends]
-        t_stop[rows] = t_rev[ends]
-        return rows
-
-    def _releases(self, idx, t, h, F, y_old, t_stop):
-        """The positions (in idx) of held rows whose step ends where the net moment breaks loose (dry friction
-        on a system with more states than the pair, :mod:`.friction`); t_stop is moved there."""
-        if self.friction is None or not self.friction.s.hold_states:
-            return np.empty(0, dtype=int)
-        rows, x = self.friction.locate_release(idx, t, h, F, y_old, self.method.interpolate)
-        if rows.size:
-            t_stop[rows] = np.minimum(t[rows] + x * h[rows], t_stop[rows])
-        return rows
 
     def sample(self, idx, t_stop, values):
         """Store samples of rows idx at the grid times up to t_stop not yet stored.

@@ -84,6 +84,29 @@ def newton_bracketed(f: Callable[[float], float], df: Callable[[float], float], 
     return float(x) if abs(f(x)) < ftol else None
 
 
+def _bracket_evaluator(fn: Callable[..., Any], with_slope: bool, by_rows: bool):
+    """evaluate(x, active=None) → (value, slope or None) of :func:`bracketed_roots`' fn as float arrays shaped
+    like x; with ``by_rows`` fn sees only the active rows (NaN elsewhere)."""
+
+    def called(x, active):
+        if not by_rows:
+            return fn(x)
+        rows = np.arange(len(x)) if active is None else np.flatnonzero(active)
+        part = fn(x[rows], rows)
+        wholes = [np.full(len(x), np.nan) for _ in range(2 if with_slope else 1)]
+        for whole, piece in zip(wholes, part if with_slope else (part,)):
+            whole[rows] = piece
+        return tuple(wholes) if with_slope else wholes[0]
+
+    def evaluate(x, active=None):
+        out = called(x, active)
+        value, slope = out if with_slope else (out, None)
+        value = np.asarray(value, dtype=float) + 0.0 * x
+        return value, None if slope is None else np.asarray(slope, dtype=float) + 0.0 * x
+
+    return evaluate
+
+
 def bracketed_roots(fn: Callable[..., Any], lo: np.ndarray, hi: np.ndarray,
                     max_steps: int = BRACKET_STEPS, with_slope: bool = False, by_rows: bool = False,
                     xtol: float | np.ndarray = 0.0) -> np.ndarray:
@@ -104,22 +127,7 @@ def bracketed_roots(fn: Callable[..., Any], lo: np.ndarray, hi: np.ndarray,
     lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
     lo, hi = lo.copy(), hi.copy()
 
-    def called(x, active):
-        """fn at x, or with ``by_rows`` at the active rows only (NaN elsewhere)."""
-        if not by_rows:
-            return fn(x)
-        rows = np.arange(len(x)) if active is None else np.flatnonzero(active)
-        part = fn(x[rows], rows)
-        wholes = [np.full(len(x), np.nan) for _ in range(2 if with_slope else 1)]
-        for whole, piece in zip(wholes, part if with_slope else (part,)):
-            whole[rows] = piece
-        return tuple(wholes) if with_slope else wholes[0]
-
-    def evaluate(x, active=None):
-        out = called(x, active)
-        value, slope = out if with_slope else (out, None)
-        value = np.asarray(value, dtype=float) + 0.0 * x
-        return value, None if slope is None else np.asarray(slope, dtype=float) + 0.0 * x
+    evaluate = _bracket_evaluator(fn, with_slope, by_rows)
 
     with np.errstate(all="ignore"):
         (f_lo, s_lo), (f_hi, s_hi) = evaluate(lo), evaluate(hi)
