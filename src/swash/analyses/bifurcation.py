@@ -17,7 +17,8 @@ from ..model import Design, EquilibriumProblem
 from ..numerics.branches import Branch, SpecialPoint, Unlocated
 from ..numerics.continuation import Window, locate_fold, trace_all
 from ..numerics.roots import RootError
-from .results import BandEdge, Source, Table
+from .records import BandEdge
+from .results import Source, Table
 
 
 @dataclass(frozen=True)

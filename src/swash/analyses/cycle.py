@@ -29,7 +29,8 @@ from ..model import gas_ripple as gr
 from ..model.gas_cycle import piston_stroke
 from ..model.gas_load import cycle_of
 from ..numerics.roots import bracketed_roots
-from .results import Harmonic, Source, Table
+from .records import Harmonic
+from .results import Source, Table
 
 SAMPLES = 3600
 """Points per revolution of the CSV and the figure, rounded up to a multiple of n (so that an

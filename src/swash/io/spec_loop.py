@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-from ..model.gas_cycle import piston_area
 from ..model.units import CM3
 
 ECV_FIELDS = ("set_point", "set_point_per_ampere", "band", "max_area", "current")
@@ -42,6 +41,8 @@ def check_loop_tables(spec) -> None:
     if not tops:
         raise ValueError("[crankcase] needs the top of the stroke to check its volume against: give "
                          "`operating.theta_max` or `stops.theta_max`")
+    from ..model.gas_cycle import piston_area  # here, not at the top: a spec without [crankcase] never needs it
+
     f = spec.followers
     nar = f.n * piston_area(f.bore) * spec.r
     for where, top in tops:

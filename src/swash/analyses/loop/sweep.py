@@ -27,7 +27,7 @@ import numpy as np
 from ...model.loop import LoopSystem
 from ...numerics.branches import Branch, SpecialPoint
 from ...numerics.steady import trace_steady
-from ..results import BandEdge
+from ..records import BandEdge
 from .steady import shown, state_box, state_scale, steady_states
 
 SWEEP_POINTS = 200

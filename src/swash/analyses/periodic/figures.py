@@ -12,7 +12,7 @@ import numpy as np
 from ...model import gas_ripple as gr
 from ...model.gas_load import cycle_of
 from ...numerics.periodic import PeriodicOrbit, stability_verdict
-from ..results import Harmonic
+from ..records import Harmonic
 from .problem import Plate, natural_frequency
 
 HARMONIC_MULTIPLES = 4
