@@ -54,12 +54,28 @@ def _schema(name: str, description: str) -> dict:
     }
 
 
+class _QuantityField:
+    """The validation and JSON schema of one :func:`Quantity` field, given to pydantic whole (a core schema
+    of its own builds in half the time of a BeforeValidator, a WithJsonSchema and a Field together: the
+    spec's models are most of a command's start-up)."""
+
+    __slots__ = ("name", "text")
+
+    def __init__(self, name: str, text: str) -> None:
+        self.name, self.text = name, text
+
+    def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> Any:
+        from pydantic_core import core_schema
+
+        return core_schema.no_info_before_validator_function(partial(_quantity, self.name), core_schema.float_schema())
+
+    def __get_pydantic_json_schema__(self, schema: Any, handler: Any) -> dict:
+        return _schema(self.name, self.text)
+
+
 def Quantity(name: str, description: str | None = None) -> Any:
     """A float field in SI, checked against the registry's rule for ``name``; units allowed."""
-    p = PARAMETERS[name]
-    text = description or p.description
-    return Annotated[float, BeforeValidator(partial(_quantity, name)), WithJsonSchema(_schema(name, text)),
-                     Field(description=text)]
+    return Annotated[float, _QuantityField(name, description or PARAMETERS[name].description)]
 
 
 def _integer(value: Any) -> Any:
