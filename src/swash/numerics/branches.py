@@ -84,10 +84,6 @@ class Branch:
         """A closed curve (an isola): its last point repeats the first."""
         return self.ends == ("closed", "closed")
 
-    @property
-    def success(self) -> bool:
-        return self.status >= 0
-
 
 def empty_branch(message: str, d: int = 0, nfev: int = 0) -> Branch:
     """A branch with no point (status −1) and why."""
