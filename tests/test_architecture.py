@@ -102,9 +102,9 @@ def test_model_core_needs_numpy_alone():
 
 def command_modules(*args: str) -> set[str]:
     """The top-level packages loaded by a whole `swash` run (the process's own sys.modules)."""
-    code = ("import sys, runpy; sys.argv = ['swash', *%r]\n"
-            "try:\n    runpy.run_module('swash', run_name='__main__')\nexcept SystemExit:\n    pass\n"
-            "print('MODULES', ' '.join(sorted({m.split('.')[0] for m in sys.modules})))") % (list(args),)
+    code = ("import atexit, sys, runpy; sys.argv = ['swash', *%r]\n"  # the command ends the process: at its exit
+            "atexit.register(lambda: print('MODULES', ' '.join(sorted({m.split('.')[0] for m in sys.modules}))))\n"
+            "runpy.run_module('swash', run_name='__main__')\n") % (list(args),)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     line = [ln for ln in done.stdout.splitlines() if ln.startswith("MODULES")][-1]
     return set(line.split()[1:])

@@ -83,9 +83,43 @@ def main() -> None:
     try:
         app = make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)
         app()
+        code: object = 0
+    except SystemExit as done:
+        code = done.code
     except Exception as exc:  # noqa: BLE001 - the commands have their own guard; this is for the app itself
         from .common import EXIT_BUG, warn
 
         warn(f"error: swash failed unexpectedly ({type(exc).__name__}: {' '.join(str(exc).split())[:300]}); "
              "this is a bug in swash, please report it with the command line")
-        sys.exit(EXIT_BUG)
+        code = EXIT_BUG
+    _leave(code)
+
+
+def _leave(code: object) -> None:
+    """End the process with ``code`` as ``sys.exit`` would, without tearing the interpreter down.
+
+    Everything a command writes is written and closed before it returns, and the exit handlers of the
+    libraries (worker pools, Dask) run here; what is skipped is only the interpreter's own teardown (freeing
+    every module and object one by one), a tenth of a short command's time.
+    """
+    import atexit
+
+    from .common import EXIT_BROKEN_PIPE
+
+    if code is None:
+        status = 0
+    elif isinstance(code, int):
+        status = code
+    else:  # sys.exit("message"): the message on stderr, status 1
+        print(code, file=sys.stderr)
+        status = 1
+    atexit._run_exitfuncs()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader went away after the last line: as a Unix filter does
+        status = EXIT_BROKEN_PIPE if status == 0 else status
+    try:
+        sys.stderr.flush()
+    except BrokenPipeError:
+        pass
+    os._exit(status)
