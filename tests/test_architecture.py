@@ -152,3 +152,23 @@ def test_every_cited_section_of_the_model_notes_exists():
              for m in re.findall(r"docs/model\.md#([a-z0-9_-]+)", path.read_text(encoding="utf-8"))}
     assert cited, "the code cites the model notes by section"
     assert {c for c in cited if c[1] not in anchors} == set()
+
+
+def test_one_type_per_concept():
+    """A branch, a special point, one not refined, a band edge, a harmonic: each one class in the package, and
+    the failure reasons one table (swash.analyses.reasons)."""
+    defined: dict[str, list[str]] = {}
+    assigned: dict[str, list[str]] = {}
+    for parts, path in modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef):
+                defined.setdefault(node.name, []).append(".".join(parts))
+            elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+                for target in node.targets if isinstance(node, ast.Assign) else [node.target]:
+                    if isinstance(target, ast.Name):
+                        assigned.setdefault(target.id, []).append(".".join(parts))
+    for name in ("Branch", "SpecialPoint", "Unlocated", "BandEdge", "Harmonic"):
+        assert len(defined.get(name, [])) == 1, (name, defined.get(name))
+    assert not [n for n in defined if n.endswith(("Special", "SpecialPoint", "Branch")) and n not in (
+        "SpecialPoint", "Branch", "OperatingBranch")], "a special point or a branch of its own"
+    assert assigned.get("REASONS") == ["analyses.reasons"]
