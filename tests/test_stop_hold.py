@@ -102,7 +102,35 @@ def test_the_crankcase_loop_rests_on_a_stop_while_pc_goes_on(tmp_path):
     oracle = solve_ivp(pc_rate, (0.0, 1.0), [run.crankcase[0]], method="Radau", t_eval=run.t, rtol=1e-11, atol=1e-3)
     np.testing.assert_allclose(run.crankcase, oracle.y[0], rtol=1e-6)
     assert run.crankcase[-1] - run.crankcase[0] > 1e3  # Pc moved while the plate rested
-    assert run.summary.equilibrium == stop and run.summary.settled  # it rests on the stop: that is where it ends
+    # it comes to rest on the stop, but after 1 s (the pressures' slow time constant is about 2 s) Pc is still
+    # outside the settling band about where it rests: the run has not settled, though θ has not moved
+    rest = solve_ivp(pc_rate, (0.0, 60.0), [run.crankcase[0]], method="Radau", rtol=1e-11, atol=1e-3).y[0, -1]
+    band = 0.02 * max(abs(rest - run.crankcase[0]), 0.01 * rest)
+    assert abs(run.crankcase[-1] - rest) > band
+    assert run.summary.equilibrium == stop and not run.summary.settled and run.summary.settling_time is None
+
+
+def test_a_loop_resting_on_a_stop_settles_when_its_pc_does(tmp_path):
+    """The same loop over 25 s: settled, at the time Pc enters and stays in 2 % of its change about the pressure it
+    rests at; the oracle is the Pc equation at θ = 10° by solve_ivp, its time read on the run's samples."""
+    spec_file = tmp_path / "loop_stops.toml"
+    spec_file.write_text((CONFIGS / "compressor_loop.toml").read_text() + '\n[stops]\ntheta_max = "10 deg"\n')
+    spec = load_spec(spec_file)
+    (run,) = api.simulate(spec, omega="6000rpm", t_end=25.0, samples=2501)
+    stop = spec.stop_limits()[1]
+    system = LoopSystem(spec.to_design(), 6000 * math.pi / 30)
+
+    def pc_rate(t, pc):
+        return system.rhs(np.array([t]), np.array([[stop, 0.0, pc[0]]]), np.zeros(1, dtype=int))[0, 2:]
+
+    rest = solve_ivp(pc_rate, (0.0, 80.0), [run.crankcase[0]], method="Radau", rtol=1e-11, atol=1e-3).y[0, -1]
+    oracle = solve_ivp(pc_rate, (0.0, 25.0), [run.crankcase[0]], method="Radau", t_eval=run.t, rtol=1e-11,
+                       atol=1e-3).y[0]
+    band = 0.02 * max(abs(rest - run.crankcase[0]), 0.01 * rest)
+    outside = np.flatnonzero(np.abs(oracle - rest) > band)
+    assert 0 < len(outside) < len(run.t) - 100  # it enters the band well before the end
+    assert run.summary.equilibrium == stop and run.summary.settled
+    assert run.summary.settling_time == run.t[outside[-1] + 1]
 
 
 @pytest.mark.parametrize("degrees, side", [(10.0, -1.0), (14.0, -1.0), (14.0, 1.0), (10.0, 1.0)])

@@ -137,7 +137,7 @@ def simulate(
     stop_rows = _stop_rows(stops, di)
     cache: Equilibria
     if loop is not None:
-        cache = LoopEquilibria(profile, t_eval, dict(enumerate(loop.windows)))
+        cache = loop_cache = LoopEquilibria(profile, t_eval, dict(enumerate(loop.windows)))
         res = integrate_loop_runs(designs, di, [s.y for s in loop_starts], profile, t_eval, rtol, atol, progress,
                                   stop_rows)
         stiff = np.ones(len(runs), dtype=bool)
@@ -161,6 +161,8 @@ def simulate(
         summary.final_theta = float(res.y_final[r, 0])  # the state where the run ended, an event's included
         if loop is not None:
             pressures, theta0_source = _loop_samples(res, r, n, d, loop_starts[r]), loop_starts[r].note
+            _settled_on_stop(summary, loop_cache.held, key, d, float(omega[n - 1]), stop, t, pressures["crankcase"],
+                             profile.end)
         else:
             pressures = {}
             theta0_source = theta0_sources[key] if theta0_sources else ("given" if theta0 is not None else "θ̄")
@@ -231,6 +233,26 @@ def _run_stop(stop_rows, r: int) -> tuple[float, float] | None:
     if stop is not None and not (math.isfinite(stop[0]) or math.isfinite(stop[1])):
         return None
     return stop
+
+
+def _settled_on_stop(s: Summary, held, key: int, d: Design, omega: float, stop, t, crankcase, t_settle_from: float) -> None:
+    """A loop run that ends resting on a stop: θ is held there from the moment the plate arrives, so the run
+    has settled only when Pc has too, within SETTLING_BAND of its change (at least 1 % of the rest's Pc) of
+    the pressure the loop rests at with the plate held (``held``: :meth:`.simulation_loop.LoopEquilibria.held`)."""
+    if not s.settled or stop is None or s.equilibrium not in stop:
+        return
+    rest = held(key, d, omega, s.equilibrium, 1.0 if s.equilibrium == stop[0] else -1.0)
+    if rest is None:  # the summary's rest on a stop is one the loop rests on: not reached
+        return
+    target = float(rest[0])
+    band = SETTLING_BAND * max(abs(target - float(crankcase[0])), 0.01 * abs(target))
+    err = np.abs(crankcase - target)
+    if err[-1] > band:
+        s.settled, s.settling_time, s.on_tracked_branch = False, None, False
+        return
+    outside = np.flatnonzero((t >= t_settle_from) & (err > band))
+    if len(outside) and s.settling_time is not None:
+        s.settling_time = max(s.settling_time, float(t[outside[-1] + 1]))
 
 
 def _loop_samples(res, r: int, n: int, d: Design, start: LoopStart) -> dict:

@@ -183,10 +183,16 @@ class HeldPlate:
 
 
 def rests_on(d: Design, omega: float, theta: float, side: float) -> bool:
-    """Whether the loop comes to rest on the stop at θ (side +1 the lower, −1 the upper) at ω: the pressures'
-    steady state with the plate held there (Newton from the slow point, :func:`swash.numerics.steady.steady_state`)
-    is stable and its moment at rest presses the plate into the stop (with [friction], pulls it off by no more
-    than M_s, as the integrator's hold)."""
+    """Whether the loop comes to rest on the stop at θ (side +1 the lower, −1 the upper) at ω (:func:`held_rest`)."""
+    return held_rest(d, omega, theta, side) is not None
+
+
+def held_rest(d: Design, omega: float, theta: float, side: float) -> np.ndarray | None:
+    """The pressures (Pc, and Ps with a suction line) the loop comes to rest at with the plate on the stop at θ
+    (side +1 the lower, −1 the upper) at ω, or None where it does not rest there: the pressures' steady state
+    with the plate held (Newton from the slow point, :func:`swash.numerics.steady.steady_state`) must be stable
+    and its moment at rest press the plate into the stop (with [friction], pull it off by no more than M_s,
+    as the integrator's hold)."""
     from ..numerics.steady import steady_state
 
     loop = LoopSystem(d, omega)
@@ -197,12 +203,14 @@ def rests_on(d: Design, omega: float, theta: float, side: float) -> bool:
         start = 0.5 * (lo[2:] + hi[2:])
     found = steady_state(held, start, scale=state_scale(loop)[2:], box=(lo[2:], hi[2:]))
     if not found.stable:
-        return False
+        return None
     at_rest, row, now = held.full(found.y[None]), np.zeros(1, dtype=int), np.zeros(1)
     pull = side * float(np.asarray(loop.rhs(now, at_rest, row))[0, 1])  # θ'' at rest, positive off the stop
     if d.friction_static == 0.0:
-        return pull < 0.0
-    return pull * float(loop.inertia(now, at_rest, row)[0][0]) <= d.friction_static  # held unless pulled off by more
+        holds = pull < 0.0
+    else:  # held unless pulled off by more than M_s
+        holds = pull * float(loop.inertia(now, at_rest, row)[0][0]) <= d.friction_static
+    return found.y if holds else None
 
 
 class LoopEquilibria:
@@ -231,14 +239,14 @@ class LoopEquilibria:
         or a stop the loop rests on (:func:`rests_on`)."""
         lo, hi = (-math.inf, math.inf) if stop is None else stop
         rests = [s.theta for s in self.states(key, d, omega) if s.stable and lo <= s.theta <= hi]
-        rests += [edge for side, edge in ((1.0, lo), (-1.0, hi)) if math.isfinite(edge) and self._rests_on(key, d, omega,
-                                                                                                          edge, side)]
+        rests += [edge for side, edge in ((1.0, lo), (-1.0, hi))
+                  if math.isfinite(edge) and self.held(key, d, omega, edge, side) is not None]
         return min(rests, key=lambda r: abs(r - theta)) if rests else None
 
-    def _rests_on(self, key: int, d: Design, omega: float, edge: float, side: float) -> bool:
-        """:func:`rests_on`, once per design, speed and stop for the runs of a batch."""
+    def held(self, key: int, d: Design, omega: float, edge: float, side: float) -> np.ndarray | None:
+        """:func:`held_rest`, once per design, speed and stop for the runs of a batch."""
         if (key, omega, edge, side) not in self._rests:
-            self._rests[key, omega, edge, side] = rests_on(d, omega, edge, side)
+            self._rests[key, omega, edge, side] = held_rest(d, omega, edge, side)
         return self._rests[key, omega, edge, side]
 
     def track(self, key: int, d: Design, theta0: float, n: int):
