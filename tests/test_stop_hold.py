@@ -64,6 +64,27 @@ def test_the_plate_rests_on_the_stop_while_its_load_goes_on(method):
     assert res.y_final[0, 0] < -0.1  # it left the stop and followed the load down
 
 
+class Breaking(Lagged):
+    """The toy whose load's rate is NaN from T_BREAK on: a run resting on the stop then fails there."""
+
+    def rhs(self, t, y, idx):
+        out = super().rhs(t, y, idx)
+        out[np.asarray(t) >= T_BREAK, 2] = np.nan
+        return out
+
+
+T_BREAK = 0.5
+
+
+@pytest.mark.parametrize("method", ["dop853", "rodas"])
+def test_a_run_that_fails_while_resting_on_its_stop_logs_the_rest_up_to_where_it_stopped(method):
+    res = integrate_batch(Breaking(), (0.0, T_END), np.array([[0.0, 0.0, U0]]), np.linspace(0.0, T_END, 31),
+                          rtol=1e-10, atol=1e-12, stops=Stops(-np.inf, 0.0, 0.5), method=method)
+    assert res.status[0] == -1 and "step size underflow" in res.message[0]
+    assert res.t_final[0] == pytest.approx(T_BREAK, abs=1e-6)  # it stopped where the load broke (before t* = 1.5)
+    assert res.sticking == [(0, 0.0, float(res.t_final[0]))]
+
+
 def test_a_pair_alone_still_rests_frozen_and_a_system_without_stops_is_not_wrapped():
     """A row of the pair alone on the same stop is frozen (its probes find the release of a fixed u = u0:
     none); without stops the 3-state system runs as before."""

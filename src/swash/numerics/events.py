@@ -300,10 +300,11 @@ class StopEvents:
 
         return value
 
-    def finish(self, idx, t_end: float) -> None:
-        """Rows idx reached t_end: close their resting intervals."""
-        resting = idx[self.stuck[idx]]
-        self._close(resting, np.full(resting.size, t_end), self.b.y[resting])
+    def finish(self, idx, t_end) -> None:
+        """Rows idx ended at t_end (one time, or one per row): close their resting intervals."""
+        ends = np.broadcast_to(np.asarray(t_end, dtype=float), idx.shape)
+        resting = self.stuck[idx]
+        self._close(idx[resting], ends[resting].copy(), self.b.y[idx[resting]])
 
     def impacts(self) -> list[Impact]:
         """The logged impacts, by trajectory and time."""

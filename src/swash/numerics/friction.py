@@ -200,9 +200,10 @@ class FrictionEvents:
         b.f[idx] = b.call(b.t[idx], b.y[idx], idx)
 
     def close_held(self, idx, t_end) -> None:
-        """Log the holds of rows idx still held at the end of their run."""
-        held = idx[self.s.held[idx]]
-        self._log(held, np.full(held.size, float(t_end)))
+        """Log the holds of rows idx still held at the end of their run (at t_end: one time, or one per row)."""
+        ends = np.broadcast_to(np.asarray(t_end, dtype=float), idx.shape)
+        held = self.s.held[idx]
+        self._log(idx[held], ends[held].copy())
 
     def _log(self, idx, t_end) -> None:
         """The holds of rows idx ending at t_end: a friction hold in ``holds``, a rest on a stop with the stops'."""

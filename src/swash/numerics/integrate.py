@@ -346,7 +346,10 @@ class _Batch:
         self.running[idx] = False
 
     def _fail(self, idx):
-        """Rows idx failed: the step size underflowed."""
+        """Rows idx failed: the step size underflowed. A rest or a hold they were in ends where they stopped."""
+        self.events.finish(idx, self.t[idx])
+        if self.friction is not None:
+            self.friction.close_held(idx, self.t[idx])
         self.running[idx] = False
         self.status[idx] = STATUS_FAILED
         for i in idx:
