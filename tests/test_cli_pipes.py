@@ -29,6 +29,28 @@ def test_a_closed_pipe_ends_the_command_quietly():
     assert err == b""
 
 
+FULL = """
+import errno, io, sys
+class Full(io.RawIOBase):
+    def writable(self):
+        return True
+    def write(self, b):
+        raise OSError(errno.ENOSPC, "No space left on device")
+sys.stdout = io.TextIOWrapper(io.BufferedWriter(Full()), encoding="utf-8")
+sys.argv = ["swash", "--version"]
+from swash.cli import main
+main()
+"""
+
+
+def test_an_output_that_fails_at_the_last_flush_is_one_line_and_status_2():
+    """The version line sits in stdout's buffer until the process ends; a full disk there is one line on stderr
+    and status 2, as for any output that cannot be written, not a traceback."""
+    done = subprocess.run([sys.executable, "-c", FULL], capture_output=True, text=True, timeout=60)
+    assert done.returncode == EXIT_USAGE
+    assert done.stderr == "error: cannot write the standard output: No space left on device\n"
+
+
 def test_the_tables_console_hands_a_broken_pipe_to_the_command():
     """rich's console would exit 1 itself on a broken pipe ("the design fails" for check): swash's raises
     BrokenPipeError, which the command turns into 141, and goes quiet."""

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 from scipy.optimize import brentq
-from support import table1
+from support import CONFIGS, table1
 
 from swash.api import bifurcate
 
@@ -217,3 +217,22 @@ def test_a_map_in_the_static_moment_fails_where_the_band_leaves_the_window():
     limit = d.k * (math.radians(30) - d.theta_bar)
     xs = m.grid.x
     assert np.array_equal(at_rest, xs <= limit)
+
+
+def test_a_window_wholly_inside_the_band_has_no_band_edge_and_no_shading(tmp_path):
+    """M_s = 500 N·m against a net moment of a few N·m over 10-11°: f = ±M_s has no solution in the window, so the
+    diagram has no band edge (and the figure neither shades a band nor lists an edge it does not draw)."""
+    from swash import api
+    from swash.io.spec_files import load_spec
+
+    spec_file = tmp_path / "big.toml"
+    spec_file.write_text((CONFIGS / "compressor_friction.toml").read_text().replace('static = "3 N*m"',
+                                                                                    'static = "500 N*m"'))
+    from swash.model.equations import static_moment as net_moment  # with the gas moment
+
+    d = load_spec(spec_file).to_design()
+    for th in np.radians(np.linspace(10.0, 11.0, 11)):
+        for w in np.linspace(0.0, 100 * RPM, 21):
+            assert abs(float(net_moment(th, w, d))) < 0.1 * d.friction_static
+    diagram = api.bifurcate(load_spec(spec_file), "omega", range="0rpm:100rpm", theta="10deg:11deg")
+    assert diagram.band_edges == () and diagram.as_dict()["band_edges"] == []

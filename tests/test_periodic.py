@@ -646,3 +646,24 @@ def test_a_doubling_that_is_not_refined_is_listed_in_the_sweep(compressor, doubl
     k = np.searchsorted(speeds, estimate)
     assert speeds[k - 1] <= pd.param <= speeds[k]
     assert res.as_dict()["sweep"]["unlocated"] == [said]
+
+
+def test_the_sweep_lists_only_the_unlocated_points_on_the_part_it_keeps(compressor, doubling, monkeypatch):
+    """An unrefined crossing is listed only where the sweep's orbits are (as its special points are): one inside
+    the range is, one past the last orbit kept is not."""
+    from dataclasses import replace
+
+    import swash.analyses.periodic.sweep as sweep_module
+    from swash.numerics.branches import Unlocated
+
+    d, _ = doubling
+    traced = sweep_module.trace_orbits
+
+    def with_two(*args, **kwargs):
+        b = traced(*args, **kwargs)
+        inside, beyond = (Unlocated("period_doubling", p, b.y[0], "injected") for p in (870 * RPM, 950 * RPM))
+        return replace(b, unlocated=[inside, beyond])
+
+    monkeypatch.setattr(sweep_module, "trace_orbits", with_two)
+    res = periodic_sweep(d, "omega", (860 * RPM, 900 * RPM), 860 * RPM, d.crankcase, points=9)
+    assert res.sweep.unlocated == ("period doubling near 870 rpm not refined: injected",)

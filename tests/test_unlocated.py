@@ -49,3 +49,16 @@ def test_a_hopf_point_that_is_not_refined_is_listed_with_its_bracket(monkeypatch
     assert branch.param[k - 1] <= exact <= branch.param[k]
     assert u.y.shape == (3,)
     assert u.words(lambda g: f"gain {g:.4g}") == f"hopf near gain {u.param:.4g} not refined: refused by the test"
+
+
+def test_a_crossing_of_real_multipliers_is_no_neimark_sacker_point_even_when_not_refined(monkeypatch):
+    """x'' + c x' − 2 x = F cos(w t): the multipliers e^{λ T} are real (a saddle) and their product e^{−c T}
+    passes 1 at c = 0, where the Neimark-Sacker test function changes sign without a complex pair crossing."""
+    from test_periodic_numerics import oscillator
+
+    located = periodic.trace_orbits(lambda c: oscillator(c, -2.0, 0.5, 1.3), (0.1, -0.1), [0.0, 0.0])
+    assert located.status == 0 and located.special_points == [] and located.unlocated == []
+    assert np.all(np.abs(located.spectrum.imag) == 0.0)
+    monkeypatch.setattr(periodic, "illinois", refuse)
+    refused = periodic.trace_orbits(lambda c: oscillator(c, -2.0, 0.5, 1.3), (0.1, -0.1), [0.0, 0.0])
+    assert refused.status == 0 and refused.special_points == [] and refused.unlocated == []

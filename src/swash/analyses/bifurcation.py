@@ -188,7 +188,8 @@ def trace_equilibria(d: Design, param: str, p_range: tuple[float, float], theta_
         for sign in (-1, 1):
             edge = EquilibriumProblem.for_design(d, w, param, sign)
             traced, _, missed = _trace_curves(edge, p_range, theta_range, ())
-            edges.append(BandEdge(sign, None if param == "omega" else w, traced))
+            if traced:
+                edges.append(BandEdge(sign, None if param == "omega" else w, traced))
             unlocated += missed
     return BifurcationDiagram(
         param=param,

@@ -104,7 +104,7 @@ def _leave(code: object) -> None:
     """
     import atexit
 
-    from .common import EXIT_BROKEN_PIPE
+    from .common import EXIT_BROKEN_PIPE, EXIT_USAGE
 
     if code is None:
         status = 0
@@ -118,8 +118,14 @@ def _leave(code: object) -> None:
         sys.stdout.flush()
     except BrokenPipeError:  # the reader went away after the last line: as a Unix filter does
         status = EXIT_BROKEN_PIPE if status == 0 else status
+    except OSError as exc:  # a full disk, a closed descriptor: one line, as for any output that cannot be written
+        status = EXIT_USAGE
+        try:
+            sys.stderr.write(f"error: cannot write the standard output: {exc.strerror or exc}\n")
+        except OSError:
+            pass
     try:
         sys.stderr.flush()
-    except BrokenPipeError:
+    except OSError:
         pass
     os._exit(status)

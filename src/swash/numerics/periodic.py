@@ -158,6 +158,11 @@ def _locate_crossing(sw, kind, a, b) -> SpecialPoint | str | None:
     return SpecialPoint(kind, float(p), o.y0, o.multipliers)
 
 
+def _real_pair(a: PeriodicOrbit, b: PeriodicOrbit) -> bool:
+    """Both orbits' multipliers real: a product of two multipliers through 1 there is no Neimark-Sacker point."""
+    return not (np.any(np.abs(a.multipliers.imag) > IMAG_TOL) or np.any(np.abs(b.multipliers.imag) > IMAG_TOL))
+
+
 def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
     """Orbit with y0[k] = s fixed and p free: regular at a fold (d/dp by a difference)."""
     y = np.array(y, dtype=float)
@@ -285,11 +290,11 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
         for kind in TYPES[1:]:
             if (g[kind] > 0) != (g_new[kind] > 0):
                 found = _locate_crossing(sw, kind, (p, o, g[kind]), (p_new, new, g_new[kind]))
-                if isinstance(found, str):  # the estimate: where the test function's line crosses 0
-                    w = g[kind] / (g[kind] - g_new[kind])
-                    unlocated.append(Unlocated(kind, p + w * (p_new - p), o.y0 + w * (new.y0 - o.y0), found))
-                elif found is not None:
+                if isinstance(found, SpecialPoint):
                     special.append(found)
+                elif found is not None and not (kind == "neimark_sacker" and _real_pair(o, new)):
+                    w = g[kind] / (g[kind] - g_new[kind])  # the estimate: where the test function's line crosses 0
+                    unlocated.append(Unlocated(kind, p + w * (p_new - p), o.y0 + w * (new.y0 - o.y0), found))
         seen = (sw.dist(new.y0, pred), p_new - p, order) if len(ps) > 1 else None
         ps.append(p_new)
         orbits.append(new)

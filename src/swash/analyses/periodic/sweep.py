@@ -72,10 +72,11 @@ def periodic_sweep(d: Design, param: str, span: tuple[float, float], omega: floa
         return plate_at(pc).problem(w, pc)
 
     branch = trace_orbits(build, (p0, p1), (start, 0.0), dp_max=abs(p1 - p0) / (points - 1),
-                                       rtol=SWEEP_TOL, atol=SWEEP_TOL, tol=SWEEP_TOL)
+                          rtol=SWEEP_TOL, atol=SWEEP_TOL, tol=SWEEP_TOL)
     pts, struck = _orbit_points(d, param, at, branch, plate_at, start, stops)
     specials = _special_points(d, param, at, branch, pts, p0)
-    unlocated = tuple(u.words(lambda v: _sweep_value(v, param)) for u in branch.unlocated)
+    kept = [] if not pts else [u for u in branch.unlocated if _on_kept(u.param, p0, getattr(pts[-1], param))]
+    unlocated = tuple(u.words(lambda v: _sweep_value(v, param)) for u in kept)
     sweep = Sweep(param, p0, p1, tuple(pts), tuple(specials), 3 if struck else branch.status,
                   struck or _sweep_message(branch, param), unlocated)
     if not pts:  # the first shot's own words, after the numerics' "no periodic orbit at p = ...:"
@@ -124,7 +125,12 @@ def _special_points(d: Design, param: str, at, branch: Branch, pts: list[OrbitPo
         values = {"omega": w, "crankcase": pc, "averaged_equilibrium": avg, "natural_frequency": wn,
                   "frequency_ratio": d.n * w / wn if wn else None}
         specials.append(replace(s, spectrum=np.asarray(s.spectrum, dtype=complex), values=values))
-    return [sp for sp in specials if (sp.param - p0) * (sp.param - getattr(pts[-1], param)) <= 0]
+    return [sp for sp in specials if _on_kept(sp.param, p0, getattr(pts[-1], param))]
+
+
+def _on_kept(p: float, p0: float, last: float) -> bool:
+    """Whether p lies on the part of the sweep that was kept: from its start p0 to its last orbit."""
+    return (p - p0) * (p - last) <= 0
 
 
 def _sweep_result(d: Design, sweep: Sweep, info: dict) -> PeriodicResult:
