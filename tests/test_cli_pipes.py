@@ -3,6 +3,7 @@ filter does; `check --out` without `--suggest` (which is what writes there) is r
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -38,8 +39,8 @@ class Full(io.RawIOBase):
         raise OSError(errno.ENOSPC, "No space left on device")
 sys.stdout = io.TextIOWrapper(io.BufferedWriter(Full()), encoding="utf-8")
 sys.argv = ["swash", "--version"]
-from swash.cli import main
-main()
+from swash.cli import script
+script()
 """
 
 
@@ -72,3 +73,14 @@ def test_check_out_without_suggest_is_refused(tmp_path):
     done = CliRunner().invoke(make_app(), ["check", str(CONFIGS / "compressor.toml"), "--out", str(out)])
     assert done.exit_code == EXIT_USAGE
     assert "--out" in done.stderr and "only with --suggest" in done.stderr and not out.exists()
+
+
+def test_main_ends_with_a_catchable_system_exit(monkeypatch, capsys):
+    """`swash.cli.main()` in-process (an embedding) ends with SystemExit and the status; only the console
+    script leaves without the interpreter's teardown."""
+    from swash.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["swash", "dal", str(CONFIGS / "table1_delta0.toml"), "--json"])
+    with pytest.raises(SystemExit) as done:
+        main()
+    assert done.value.code in (0, None) and json.loads(capsys.readouterr().out)[0]["verdict"] == "stable"

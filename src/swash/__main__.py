@@ -1,5 +1,5 @@
 """`python -m swash`: the same as the `swash` command."""
 
-from .cli import main
+from .cli import script
 
-main()
+script()

@@ -74,6 +74,7 @@ def __getattr__(name: str):
 
 
 def main() -> None:
+    """`swash` with ``sys.argv``: ends with SystemExit and the command's status (an embedding may catch it)."""
     import signal
 
     from .common import on_terminate
@@ -83,15 +84,23 @@ def main() -> None:
     try:
         app = make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)
         app()
-        code: object = 0
-    except SystemExit as done:
-        code = done.code
+    except SystemExit:
+        raise
     except Exception as exc:  # noqa: BLE001 - the commands have their own guard; this is for the app itself
         from .common import EXIT_BUG, warn
 
         warn(f"error: swash failed unexpectedly ({type(exc).__name__}: {' '.join(str(exc).split())[:300]}); "
              "this is a bug in swash, please report it with the command line")
-        code = EXIT_BUG
+        sys.exit(EXIT_BUG)
+
+
+def script() -> None:
+    """The `swash` console script and `python -m swash`: :func:`main`, then the process ends (:func:`_leave`)."""
+    try:
+        main()
+        code: object = 0
+    except SystemExit as done:
+        code = done.code
     _leave(code)
 
 
