@@ -48,6 +48,14 @@ class Unlocated:
     y: np.ndarray
     reason: str
 
+    @classmethod
+    def between(cls, kind: str, a: tuple, b: tuple, reason: str) -> Unlocated:
+        """The estimate between two traced points a and b, each (param, y, g) with g the test function of
+        ``kind``: where g's line through them crosses zero."""
+        (pa, ya, ga), (pb, yb, gb) = a, b
+        w = ga / (ga - gb)
+        return cls(kind, float(pa + w * (pb - pa)), ya + w * (yb - ya), reason)
+
     def words(self, shown) -> str:
         """The entry a result lists, with the input shown by ``shown(value)`` in people's units."""
         return f"{self.type.replace('_', ' ')} near {shown(self.param)} not refined: {self.reason}"

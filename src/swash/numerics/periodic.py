@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+
 import numpy as np
 
 from .branches import Branch, SpecialPoint, Unlocated, empty_branch
@@ -153,14 +154,15 @@ def _locate_crossing(sw, kind, a, b) -> SpecialPoint | str | None:
     o = tried[p]
     if not (converged[0] or crossing_functions(o.monodromy)[kind] == 0):
         return f"the parameter did not settle in {LOCATE_MAXIT} steps"
-    if kind == "neimark_sacker" and not np.any(np.abs(o.multipliers.imag) > IMAG_TOL):
+    if kind == "neimark_sacker" and not _complex_pair(o):
         return None  # two real multipliers with product 1: no bifurcation
     return SpecialPoint(kind, float(p), o.y0, o.multipliers)
 
 
-def _real_pair(a: PeriodicOrbit, b: PeriodicOrbit) -> bool:
-    """Both orbits' multipliers real: a product of two multipliers through 1 there is no Neimark-Sacker point."""
-    return not (np.any(np.abs(a.multipliers.imag) > IMAG_TOL) or np.any(np.abs(b.multipliers.imag) > IMAG_TOL))
+def _complex_pair(o: PeriodicOrbit) -> bool:
+    """The orbit has a complex pair of multipliers: where none has, a product of two through 1 is no
+    Neimark-Sacker point."""
+    return bool(np.any(np.abs(o.multipliers.imag) > IMAG_TOL))
 
 
 def _solve_fixed(sw, k, s, y, p) -> tuple[float, PeriodicOrbit] | None:
@@ -292,9 +294,8 @@ def trace_orbits(build: Callable[[float], PeriodicProblem], p_span: tuple[float,
                 found = _locate_crossing(sw, kind, (p, o, g[kind]), (p_new, new, g_new[kind]))
                 if isinstance(found, SpecialPoint):
                     special.append(found)
-                elif found is not None and not (kind == "neimark_sacker" and _real_pair(o, new)):
-                    w = g[kind] / (g[kind] - g_new[kind])  # the estimate: where the test function's line crosses 0
-                    unlocated.append(Unlocated(kind, p + w * (p_new - p), o.y0 + w * (new.y0 - o.y0), found))
+                elif found is not None and (kind != "neimark_sacker" or _complex_pair(o) or _complex_pair(new)):
+                    unlocated.append(Unlocated.between(kind, (p, o.y0, g[kind]), (p_new, new.y0, g_new[kind]), found))
         seen = (sw.dist(new.y0, pred), p_new - p, order) if len(ps) > 1 else None
         ps.append(p_new)
         orbits.append(new)

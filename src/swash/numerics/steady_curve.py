@@ -187,6 +187,11 @@ def corner(curve: Curve, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, tol: fl
     return z if 0.0 < float(ta @ (z - za)) < float(ta @ (zb - za)) else None
 
 
+def hopf_pair(eigenvalues: np.ndarray) -> np.ndarray:
+    """The two eigenvalues nearest the imaginary axis: the pair that crosses it at a Hopf point."""
+    return eigenvalues[np.argsort(np.abs(eigenvalues.real))[:2]]
+
+
 def locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
     """Locate each special point whose test function changes sign between consecutive points a and b."""
     ga, gb = indicators(curve, za, ta), indicators(curve, zb, tb)
@@ -194,10 +199,9 @@ def locate_all(curve, za, ta, zb, tb, tol, specials, unlocated) -> None:
         if (ga[kind] > 0) == (gb[kind] > 0) or ga[kind] == 0.0:
             continue
         found = locate(curve, kind, za, ta, zb, ga[kind], gb[kind], tol)
-        if isinstance(found, str):  # the estimate: where the test function's line through a and b crosses 0
-            w = ga[kind] / (ga[kind] - gb[kind])
-            z = za + w * (zb - za)
-            unlocated.append(Unlocated(kind, float(z[-1] * curve.span), z[:-1] * curve.scale, found))
+        if isinstance(found, str):
+            a, b = ((z[-1] * curve.span, z[:-1] * curve.scale, g[kind]) for z, g in ((za, ga), (zb, gb)))
+            unlocated.append(Unlocated.between(kind, a, b, found))
         elif found is not None:
             specials.append(found)
 
@@ -226,7 +230,6 @@ def locate(curve: Curve, kind: str, za, ta, zb, ga: float, gb: float, tol: float
         return "the test function jumps there (a kink of the system), it does not cross zero"
     if kind == "hopf":
         spread = float(np.max(np.abs(eig))) or 1.0
-        near = np.argsort(np.abs(eig.real))[:2]
-        if not np.all(np.abs(eig[near].imag) > IMAG_TOL * spread):
+        if not np.all(np.abs(hopf_pair(eig).imag) > IMAG_TOL * spread):
             return None  # a neutral saddle (λ, −λ real): no Hopf point
     return SpecialPoint(kind, float(z[-1] * curve.span), z[:-1] * curve.scale, eig)

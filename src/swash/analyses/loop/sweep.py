@@ -27,6 +27,7 @@ import numpy as np
 from ...model.loop import LoopSystem
 from ...numerics.branches import Branch, SpecialPoint
 from ...numerics.steady import trace_steady
+from ...numerics.steady_curve import hopf_pair
 from ..records import BandEdge
 from .steady import shown, state_box, state_scale, steady_states
 
@@ -40,12 +41,6 @@ SWEEP_TOL = 1e-9
 quadratically, so a point is far closer than that (special points are located at 1e-13)."""
 SAME_END = 1e-6
 """A steady state at an end of the range lies on a traced branch when their θ differ by less [rad]."""
-
-
-def hopf_frequency(eigenvalues: np.ndarray) -> float:
-    """The angular frequency [rad/s] of the pair of eigenvalues nearest the imaginary axis: |Im λ|."""
-    near = np.argsort(np.abs(eigenvalues.real))[:2]
-    return float(np.max(np.abs(eigenvalues[near].imag)))
 
 
 @dataclass(frozen=True)
@@ -151,7 +146,7 @@ def _special(system: LoopSystem, name: str, s: SpecialPoint) -> SpecialPoint:
     ``displacement``, and a Hopf pair's ``frequency`` |Im λ| [rad/s] (None at a fold)."""
     at = system.with_inputs(**{name: s.param})
     out = at.output(0.0, s.y[None, :], None)[0]
-    frequency = hopf_frequency(s.spectrum) if s.type == "hopf" else None
+    frequency = float(np.max(np.abs(hopf_pair(s.spectrum).imag))) if s.type == "hopf" else None
     return replace(s, values={"omega": at.omega, "displacement": float(out[3]), "frequency": frequency})
 
 

@@ -8,8 +8,6 @@ import re
 from dataclasses import replace
 from functools import lru_cache
 
-import numpy as np
-
 from ...model import Design
 from ...model.units import BAR, RPM
 from ...numerics.branches import Branch, SpecialPoint
@@ -124,7 +122,7 @@ def _special_points(d: Design, param: str, at, branch: Branch, pts: list[OrbitPo
         wn = None if avg is None else natural_frequency(dp, w, avg)
         values = {"omega": w, "crankcase": pc, "averaged_equilibrium": avg, "natural_frequency": wn,
                   "frequency_ratio": d.n * w / wn if wn else None}
-        specials.append(replace(s, spectrum=np.asarray(s.spectrum, dtype=complex), values=values))
+        specials.append(replace(s, values=values))
     return [sp for sp in specials if _on_kept(sp.param, p0, getattr(pts[-1], param))]
 
 
