@@ -159,7 +159,7 @@ def test_the_loop_rests_on_a_stop_where_its_held_steady_state_presses_into_it(de
     """At 6000 rpm (free steady state 12.08°): an upper stop at 10° and a lower one at 14° hold the plate, an
     upper one at 14° and a lower one at 10° do not. Oracle: the Pc equation at fixed θ integrated by solve_ivp
     for 20 slow time constants (τ ≈ 2 s), and the sign of the moment at rest there."""
-    from swash.analyses.simulation_loop import rests_on
+    from swash.analyses.simulation_loop import held_rest
 
     d = load_spec(CONFIGS / "compressor_loop.toml").to_design()
     system = LoopSystem(d, 6000 * math.pi / 30)
@@ -171,8 +171,9 @@ def test_the_loop_rests_on_a_stop_where_its_held_steady_state_presses_into_it(de
     settled = solve_ivp(pc_rate, (0.0, 40.0), [6.8e5], method="Radau", rtol=1e-10, atol=1e-3).y[0, -1]
     accel = system.rhs(np.zeros(1), np.array([[theta, 0.0, settled]]), np.zeros(1, dtype=int))[0, 1]
     assert abs(pc_rate(0.0, [settled])[0]) < 1e-6 * abs(pc_rate(0.0, [6.8e5])[0])  # it did settle
-    assert rests_on(d, 6000 * math.pi / 30, theta, side) == bool(side * accel < 0.0)
-    assert rests_on(d, 6000 * math.pi / 30, theta, side) == ((degrees < 12.08) == (side < 0))
+    rests = held_rest(d, 6000 * math.pi / 30, theta, side) is not None
+    assert rests == bool(side * accel < 0.0)
+    assert rests == ((degrees < 12.08) == (side < 0))
 
 
 def test_a_row_that_starts_on_its_stop_with_friction_stays_a_rest_on_the_stop():
@@ -207,7 +208,7 @@ def test_with_friction_a_stop_holds_the_plate_unless_it_is_pulled_off_by_more_th
     friction."""
     from dataclasses import replace
 
-    from swash.analyses.simulation_loop import rests_on
+    from swash.analyses.simulation_loop import held_rest
 
     d = load_spec(CONFIGS / "compressor_loop_friction.toml").to_design()
     w, theta = 6000 * math.pi / 30, math.radians(degrees)
@@ -221,5 +222,5 @@ def test_with_friction_a_stop_holds_the_plate_unless_it_is_pulled_off_by_more_th
     y = np.array([[theta, 0.0, settled]])
     N = float(system.inertia(np.zeros(1), y, row)[0][0] * system.rhs(np.zeros(1), y, row)[0, 1])
     assert N < 0.0  # the plate is pulled off the upper stop
-    assert rests_on(d, w, theta, -1.0) == (-N <= d.friction_static) == (degrees < 13.5)
-    assert not rests_on(replace(d, friction_static=0.0, friction_kinetic=0.0), w, theta, -1.0)
+    assert (held_rest(d, w, theta, -1.0) is not None) == (-N <= d.friction_static) == (degrees < 13.5)
+    assert held_rest(replace(d, friction_static=0.0, friction_kinetic=0.0), w, theta, -1.0) is None

@@ -55,17 +55,10 @@ def summarise(d: Design, key: int, cache: Equilibria, t, theta, omega, theta0: f
     eq = cache.nearest(key, d, float(omega[-1]), float(theta[-1]), stop, (float(theta.min()), float(theta.max())))
     tracked, lost_w, lost_t = cache.track(key, d, theta0, len(t))
     settling = None
-    settled = False
-    if eq is not None:
-        change = eq - theta0
-        scale = max(abs(change), math.radians(1.0))
-        band = SETTLING_BAND * scale
-        err = np.abs(theta - eq)
-        after = t >= t_settle_from
-        outside = np.flatnonzero(after & (err > band))
-        settled = bool(err[-1] <= band and status == "finished")
-        if settled:
-            settling = float(t[outside[-1] + 1]) if len(outside) else float(t[np.argmax(after)])
+    if eq is not None and status == "finished":
+        settling = settling_time(t, np.abs(theta - eq), SETTLING_BAND * max(abs(eq - theta0), math.radians(1.0)),
+                                 t_settle_from)
+    settled = settling is not None
     on_tracked = bool(settled and tracked is not None and abs(tracked - eq) < 1e-6)
     return Summary(
         final_theta=float(theta[-1]), min_theta=float(theta.min()), max_theta=float(theta.max()),
@@ -235,6 +228,15 @@ def _run_stop(stop_rows, r: int) -> tuple[float, float] | None:
     return stop
 
 
+def settling_time(t, err, band: float, t_from: float) -> float | None:
+    """When ``err`` (at the samples t) enters ``band`` for good, counted from t_from; None when it ends outside."""
+    if err[-1] > band:
+        return None
+    after = t >= t_from
+    outside = np.flatnonzero(after & (err > band))
+    return float(t[outside[-1] + 1]) if len(outside) else float(t[np.argmax(after)])
+
+
 def _settled_on_stop(s: Summary, held, key: int, d: Design, omega: float, stop, t, crankcase, t_settle_from: float) -> None:
     """A loop run that ends resting on a stop: θ is held there from the moment the plate arrives, so the run
     has settled only when Pc has too, within SETTLING_BAND of its change (at least 1 % of the rest's Pc) of
@@ -246,13 +248,11 @@ def _settled_on_stop(s: Summary, held, key: int, d: Design, omega: float, stop, 
         return
     target = float(rest[0])
     band = SETTLING_BAND * max(abs(target - float(crankcase[0])), 0.01 * abs(target))
-    err = np.abs(crankcase - target)
-    if err[-1] > band:
+    pc_settling = settling_time(t, np.abs(crankcase - target), band, t_settle_from)
+    if pc_settling is None:
         s.settled, s.settling_time, s.on_tracked_branch = False, None, False
-        return
-    outside = np.flatnonzero((t >= t_settle_from) & (err > band))
-    if len(outside) and s.settling_time is not None:
-        s.settling_time = max(s.settling_time, float(t[outside[-1] + 1]))
+    elif s.settling_time is not None:
+        s.settling_time = max(s.settling_time, pc_settling)
 
 
 def _loop_samples(res, r: int, n: int, d: Design, start: LoopStart) -> dict:

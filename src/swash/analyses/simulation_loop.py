@@ -182,11 +182,6 @@ class HeldPlate:
         return np.asarray(self.loop.jac(t, self.full(y), idx))[:, 2:, 2:]
 
 
-def rests_on(d: Design, omega: float, theta: float, side: float) -> bool:
-    """Whether the loop comes to rest on the stop at θ (side +1 the lower, −1 the upper) at ω (:func:`held_rest`)."""
-    return held_rest(d, omega, theta, side) is not None
-
-
 def held_rest(d: Design, omega: float, theta: float, side: float) -> np.ndarray | None:
     """The pressures (Pc, and Ps with a suction line) the loop comes to rest at with the plate on the stop at θ
     (side +1 the lower, −1 the upper) at ω, or None where it does not rest there: the pressures' steady state
@@ -236,7 +231,7 @@ class LoopEquilibria:
 
     def nearest(self, key: int, d: Design, omega: float, theta: float, stop=None, around=None) -> float | None:
         """θ of the rest at ``omega`` nearest ``theta``: a stable steady state between the ``stop`` (θ_min, θ_max),
-        or a stop the loop rests on (:func:`rests_on`)."""
+        or a stop the loop rests on (:func:`held_rest`)."""
         lo, hi = (-math.inf, math.inf) if stop is None else stop
         rests = [s.theta for s in self.states(key, d, omega) if s.stable and lo <= s.theta <= hi]
         rests += [edge for side, edge in ((1.0, lo), (-1.0, hi))

@@ -12,6 +12,7 @@ when a simulation runs: the other commands do not load them.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -330,8 +331,6 @@ def _inside(start, stop):
     """A loop run's start with its θ(0) kept inside the spec's stops (a given θ(0) is checked before)."""
     if stop is None or stop[0] <= start.y[0] <= stop[1]:
         return start
-    from dataclasses import replace
-
     y = start.y.copy()
     y[0] = min(max(y[0], stop[0]), stop[1])
     return replace(start, y=y, note=f"{start.note}; θ(0) kept inside the stops: {math.degrees(y[0]):.6g}°")

@@ -84,8 +84,6 @@ def main() -> None:
     try:
         app = make_app((args[0],) if args and args[0] in COMMANDS else COMMANDS)
         app()
-    except SystemExit:
-        raise
     except Exception as exc:  # noqa: BLE001 - the commands have their own guard; this is for the app itself
         from .common import EXIT_BUG, warn
 
