@@ -3,97 +3,24 @@
 Each quantity field reads its dimension, description and domain rule from the one
 parameter registry (:mod:`swash.model.parameters`), so a rule is worded and enforced the
 same way in every spec table, every option and every sweep. Loading files lives in
-:mod:`swash.io.spec_files`.
+:mod:`swash.io.spec_files`; the fields' value types (quantities with units, spans) in
+:mod:`swash.io.spec_fields`.
 """
 
 # No `from __future__ import annotations` here: pydantic would then evaluate every field's
 # annotation from a string when the models are built, at every start of the command line.
 import math
-from functools import partial
 from typing import Annotated, Any, Literal
 
-from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Field,
-    PrivateAttr,
-    WithJsonSchema,
-    model_validator,
-)
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
 
 from ..errors import QuantityError
 from ..model import Design
-from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SI_UNITS, SWEEPABLE
+from ..model.parameters import FOLLOWER_COUNT, GAS_FIELDS, PARAMETERS, SWEEPABLE
 from ..model.units import BAR, MM
+from .spec_fields import Quantity, Span, as_fluid, as_integer, as_name
 from .spec_loop import ECV_FIELDS, check_loop_tables, loop_design_fields
 from .units import parse_span, to_si
-
-
-def _quantity(name: str, value: Any) -> float:
-    """The value in SI, checked against the registry's rule for ``name``."""
-    p = PARAMETERS[name]
-    try:
-        number = to_si(value, p.dimension)
-    except QuantityError as exc:
-        raise ValueError(str(exc)) from None
-    problem = p.problem(number)
-    if problem is not None:
-        raise ValueError(problem)
-    return number
-
-
-def _schema(name: str, description: str) -> dict:
-    p = PARAMETERS[name]
-    number: dict[str, Any] = {"type": "number"}
-    number["exclusiveMinimum" if p.lo_open else "minimum"] = p.lo
-    number["exclusiveMaximum" if p.hi_open else "maximum"] = p.hi
-    return {
-        "anyOf": [number, {"type": "string"}],
-        "description": f"{description} [{SI_UNITS[p.dimension]}; a number in SI or a string with a unit]",
-    }
-
-
-class _QuantityField:
-    """The validation and JSON schema of one :func:`Quantity` field, given to pydantic whole (a core schema
-    of its own builds in half the time of a BeforeValidator, a WithJsonSchema and a Field together: the
-    spec's models are most of a command's start-up)."""
-
-    __slots__ = ("name", "text")
-
-    def __init__(self, name: str, text: str) -> None:
-        self.name, self.text = name, text
-
-    def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> Any:
-        from pydantic_core import core_schema
-
-        return core_schema.no_info_before_validator_function(partial(_quantity, self.name), core_schema.float_schema())
-
-    def __get_pydantic_json_schema__(self, schema: Any, handler: Any) -> dict:
-        return _schema(self.name, self.text)
-
-
-def Quantity(name: str, description: str | None = None) -> Any:
-    """A float field in SI, checked against the registry's rule for ``name``; units allowed."""
-    return Annotated[float, _QuantityField(name, description or PARAMETERS[name].description)]
-
-
-def _integer(value: Any) -> Any:
-    if isinstance(value, bool):
-        raise ValueError(f"must be an integer, not a boolean; got {value!r}")
-    if isinstance(value, str):
-        try:
-            return int(value.strip())
-        except ValueError:
-            return value
-    return value
-
-
-def _name(value: Any) -> Any:
-    """A name is text; a YAML `name: 2024` is read as a number and given back as written."""
-    if isinstance(value, bool):
-        raise ValueError(f"must be text, not a boolean; got {value!r}")
-    return str(value) if isinstance(value, (int, float)) else value
 
 
 class _Table(BaseModel):
@@ -104,7 +31,7 @@ class Followers(_Table):
     """Cam followers (pistons) of eq. 10."""
 
     n: Annotated[int, Field(ge=FOLLOWER_COUNT[0], le=FOLLOWER_COUNT[1], description="number of cam followers (pistons)"),
-                 BeforeValidator(_integer)]
+                 BeforeValidator(as_integer)]
     mP: Quantity("mP")
     bore: Quantity("bore") | None = None
 
@@ -163,12 +90,6 @@ class Friction(_Table):
         return self
 
 
-def _fluid(value: Any) -> Any:
-    if not isinstance(value, str):
-        raise ValueError(f"must be a fluid name such as 'R1234yf'; got {value!r}")
-    return value
-
-
 class Gas(_Table):
     """The ideal compressor cycle in the cylinders (docs/model.md#gas-forces); absolute pressures.
 
@@ -181,7 +102,7 @@ class Gas(_Table):
     crankcase: Quantity("crankcase") | None = None
     kappa: Quantity("kappa")
     clearance: Quantity("clearance")
-    refrigerant: Annotated[str | None, BeforeValidator(_fluid)] = Field(
+    refrigerant: Annotated[str | None, BeforeValidator(as_fluid)] = Field(
         None, description="a CoolProp fluid name (R1234yf, R134a, R744) instead of suction and discharge")
     evaporating: Quantity("evaporating") | None = None
     condensing: Quantity("condensing") | None = None
@@ -266,15 +187,6 @@ class SuctionLine(_Table):
     inflow: Quantity("inflow")
 
 
-SPAN_SCHEMA = {"anyOf": [{"type": "string", "pattern": "^[^:]+:[^:]+$"},
-                         {"type": "array", "items": {"type": ["number", "string"]}, "minItems": 2, "maxItems": 2}]}
-"""A range in a spec: "START:STOP" with optional units (or a pair of values)."""
-
-
-def Span(description: str) -> Any:
-    return Annotated[tuple[float, float] | None, WithJsonSchema(SPAN_SCHEMA | {"description": description})]
-
-
 class Sweep(_Table):
     """The default sweep of `swash bifurcate` for this design (its options override it)."""
 
@@ -307,14 +219,14 @@ class Sweep(_Table):
 class Spec(_Table):
     """A swash plate design (paper Table 1 and eqs. 10-12)."""
 
-    name: Annotated[str | None, BeforeValidator(_name)] = Field(None, description="a label for outputs")
+    name: Annotated[str | None, BeforeValidator(as_name)] = Field(None, description="a label for outputs")
     mG: Quantity("mG")
     rho: Quantity("rho")
     r: Quantity("r")
     lam: Quantity("lambda", "geometric ratio l/r (give lambda or l)") | None = Field(None, alias="lambda")
     l: Quantity("l", "arm length of the swing component (give l or lambda)") | None = None
     delta: Annotated[
-        Literal[0, 1], BeforeValidator(_integer), Field(description="0 fixed plate, 1 frictionless plate")
+        Literal[0, 1], BeforeValidator(as_integer), Field(description="0 fixed plate, 1 frictionless plate")
     ]
     c: Quantity("c")
     k: Quantity("k")
