@@ -133,7 +133,7 @@ def test_the_crankcase_loop_rests_on_a_stop_while_pc_goes_on(tmp_path):
 
 def test_a_loop_resting_on_a_stop_settles_when_its_pc_does(tmp_path):
     """The same loop over 25 s: settled, at the time Pc enters and stays in 2 % of its change about the pressure it
-    rests at; the oracle is the Pc equation at θ = 10° by solve_ivp, its time read on the run's samples."""
+    rests at; the oracle is the Pc equation at θ = 10° by solve_ivp, its time read on the run's samples (to one)."""
     spec_file = tmp_path / "loop_stops.toml"
     spec_file.write_text((CONFIGS / "compressor_loop.toml").read_text() + '\n[stops]\ntheta_max = "10 deg"\n')
     spec = load_spec(spec_file)
@@ -151,7 +151,9 @@ def test_a_loop_resting_on_a_stop_settles_when_its_pc_does(tmp_path):
     outside = np.flatnonzero(np.abs(oracle - rest) > band)
     assert 0 < len(outside) < len(run.t) - 100  # it enters the band well before the end
     assert run.summary.equilibrium == stop and run.summary.settled
-    assert run.summary.settling_time == run.t[outside[-1] + 1]
+    # near the band's edge Pc moves by about what the run and the oracle may differ (rtol 1e-6 of 6.8 bar, as
+    # the test above holds them) in one sample: the time agrees to that sample
+    assert abs(run.summary.settling_time - run.t[outside[-1] + 1]) <= 1.0001 * (run.t[1] - run.t[0])
 
 
 @pytest.mark.parametrize("degrees, side", [(10.0, -1.0), (14.0, -1.0), (14.0, 1.0), (10.0, 1.0)])
